@@ -1,0 +1,38 @@
+#ifndef SPHDEM_APP_H
+#define SPHDEM_APP_H
+/* The sphdem simulation: every module of one run, set up from options, run, torn down. */
+#include <sphdem/log.h>
+#include <sphdem/particles.h>
+#include <sphdem/grid.h>
+#include <sphdem/partition.h>
+#include <sphdem/halo.h>
+#include <sphdem/domain.h>
+#include <sphdem/fluid.h>
+#include <sphdem/scene.h>
+#include <sphdem/io.h>
+#include <sphdem/ts.h>
+
+typedef struct _n_SphSim {
+  MPI_Comm       comm;
+  PetscMPIInt    rank, size;
+  SphScene       scene;
+  SphFluid       fluid;
+  SphParticles   ps;
+  SphGrid        grid;
+  SphPartition   part;
+  SphHalo        halo;
+  SphDomain      dom;
+  SphIO          io;
+  SphTS          ts;
+  PetscBool      help;
+  PetscLogDouble rss0; /* resident memory before the particles (kB), this rank */
+} SphSim;
+
+PETSC_EXTERN PetscErrorCode SphSimCreate(MPI_Comm, SphSim *);
+/* Read every option, reject leftovers, build the scene and the first decomposition. */
+PETSC_EXTERN PetscErrorCode SphSimSetUp(SphSim *);
+PETSC_EXTERN PetscErrorCode SphSimRun(SphSim *);
+PETSC_EXTERN PetscErrorCode SphSimDestroy(SphSim *);
+/* Peak resident memory of this process [kB]. */
+PETSC_EXTERN PetscErrorCode SphPeakRSS(PetscLogDouble *);
+#endif

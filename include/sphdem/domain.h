@@ -1,0 +1,28 @@
+#ifndef SPHDEM_DOMAIN_H
+#define SPHDEM_DOMAIN_H
+/* The per-step domain update: bin owned particles into cells, remove those that left the domain,
+   repartition when the load is out of balance, migrate to the cells' owners, sort by cell, rebuild
+   the cell lists and the halo. */
+#include <sphdem/particles.h>
+#include <sphdem/grid.h>
+#include <sphdem/partition.h>
+#include <sphdem/halo.h>
+
+typedef struct {
+  PetscInt *cell, *work;   /* [n] cell of each owned particle; destination ranks, then the sort permutation */
+  PetscInt  cap;
+  PetscInt *lidx;          /* [ncells] position of an owned cell in ocell, or -1 */
+  PetscInt *ocell, nocell; /* owned cells, ascending */
+  PetscInt *hist;          /* [nocell + 1] */
+  PetscInt  nremoved;      /* particles that left the domain, all ranks, since the start */
+  PetscInt  nmigrations, nsorts;
+  PetscBool decomposed;
+  PetscReal imbalance;     /* at the last check */
+} SphDomain;
+
+PETSC_EXTERN PetscErrorCode SphDomainCreate(SphDomain *);
+PETSC_EXTERN PetscErrorCode SphDomainDestroy(SphDomain *);
+/* Everything up to a valid cell list and halo for this step (ghost fields fetched for kind, mass
+   and id; the caller refreshes the rest with SphHaloUpdate). Fields must be restored on entry. */
+PETSC_EXTERN PetscErrorCode SphDomainUpdate(SphDomain *, SphParticles *, SphGrid *, SphPartition *, SphHalo *, PetscInt step);
+#endif

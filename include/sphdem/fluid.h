@@ -1,0 +1,71 @@
+#ifndef SPHDEM_FLUID_H
+#define SPHDEM_FLUID_H
+/* Weakly compressible SPH (paper section 2.1): continuity (eq. 4), momentum with pressure and the
+   laminar viscosity of Lo and Shao (eq. 5), Tait equation of state (eq. 6), XSPH (eq. 7), and the
+   optional Monaghan artificial viscosity and density diffusion. Also the hydrostatic start (eq. 16)
+   and the time-step limits. */
+#include <sphdem/kernel.h>
+#include <sphdem/grid.h>
+
+typedef enum { SPH_DIFFUSION_NONE = 0, SPH_DIFFUSION_MOLTENI = 1, SPH_DIFFUSION_FOURTAKAS = 2 } SphDiffusionType;
+PETSC_EXTERN const char *const SphDiffusionTypes[];
+
+/* One set of particles seen by the pair sweep (set 0: owned, set 1: ghosts). */
+typedef struct {
+  PetscInt         n;
+  const PetscReal *x, *v, *rho, *p, *m;
+  const PetscInt  *kind;
+} SphPairSet;
+
+typedef struct {
+  /* options */
+  SphKernelType    ktype;  /* -sph_kernel */
+  PetscReal        hfac;   /* -sph_hfac: h = hfac sqrt(3) dp */
+  PetscReal        rho0;   /* -sph_rho0 */
+  PetscReal        gamma;  /* -sph_gamma */
+  PetscReal        c0;     /* -sph_c0, or c0_factor * vref */
+  PetscReal        vref;   /* -sph_vref: reference speed (default 2 sqrt(g H)) */
+  PetscReal        c0_factor; /* -sph_c0_factor */
+  PetscReal        nu;     /* -sph_nu: kinematic viscosity (laminar term) */
+  PetscReal        alpha;  /* -sph_visc_alpha: Monaghan artificial viscosity */
+  PetscReal        eps;    /* -sph_xsph_eps */
+  SphDiffusionType dd;     /* -sph_density_diffusion */
+  PetscReal        delta;  /* -sph_delta */
+  PetscReal        g[3];   /* gravity, from the scene */
+  /* derived */
+  PetscReal        dp, h, B, eta2, gmag;
+  SphKernel        kernel;
+  /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
+  PetscReal       *acc[2], *drho[2], *xsph[2];
+  PetscInt         cap[2];
+  /* statistics of the last sweep (this rank) */
+  PetscReal        mumax;  /* max |h v_ab . r_ab / (r^2 + eta^2)| for the acoustic limit */
+  PetscLogDouble   npairs; /* pairs within the support */
+  PetscLogDouble   npairs_total;
+} SphFluid;
+
+PETSC_EXTERN PetscErrorCode SphFluidSetFromOptions(SphFluid *, MPI_Comm);
+/* dp: particle spacing, depth: the deepest water column (for the default sound speed), g: gravity. */
+PETSC_EXTERN PetscErrorCode SphFluidSetUp(SphFluid *, PetscReal dp, PetscReal depth, const PetscReal g[3]);
+PETSC_EXTERN PetscErrorCode SphFluidView(SphFluid *, PetscViewer);
+PETSC_EXTERN PetscErrorCode SphFluidDestroy(SphFluid *);
+/* Make room for the rates of set s with n particles. */
+PETSC_EXTERN PetscErrorCode SphFluidReserve(SphFluid *, PetscInt s, PetscInt n);
+/* The pair sweep: rates of every particle of set 0 from all its neighbours in sets 0 and 1. */
+PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2]);
+
+/* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication. */
+static inline PetscReal SphFluidPressure(const SphFluid *fl, PetscReal rho)
+{
+  const PetscReal r = rho / fl->rho0;
+  if (fl->gamma == 7.0) {
+    const PetscReal r2 = r * r, r4 = r2 * r2;
+    return fl->B * (r4 * r2 * r - 1.0);
+  }
+  return fl->B * (PetscPowReal(r, fl->gamma) - 1.0);
+}
+/* Hydrostatic density at a given depth below the free surface (eq. 16: the inverse of eq. 6). */
+PETSC_EXTERN PetscReal SphFluidHydrostaticDensity(const SphFluid *, PetscReal depth);
+/* Largest stable step for the current rates: CFL * min(sqrt(h/|a|), h/(c0 + mumax), h^2/(8 nu)). */
+PETSC_EXTERN PetscReal SphFluidStableDt(const SphFluid *, PetscReal amax, PetscReal mumax, PetscReal cfl);
+#endif

@@ -1,0 +1,43 @@
+#ifndef SPHDEM_HALO_H
+#define SPHDEM_HALO_H
+/* Ghost particles: owned particles in cells next to another rank's cells are sent there (a particle
+   may go to several ranks). Ghosts live here, outside the DMSwarm, sorted by cell; a PetscSF whose
+   roots are the owned particles and whose leaves are the ghost slots refreshes them each substep. */
+#include <petscsf.h>
+#include <sphdem/grid.h>
+#include <sphdem/particles.h>
+
+typedef struct {
+  MPI_Comm     comm;
+  PetscMPIInt  rank, size;
+  /* topology, built once per cell-to-rank map */
+  PetscInt     nbcell;      /* owned cells with a neighbour cell on another rank */
+  PetscInt    *bcell;       /* [nbcell] ascending */
+  PetscInt    *boff;        /* [nbcell+1] into bnbr */
+  PetscInt    *bnbr;        /* neighbour-rank slots each boundary cell is sent to */
+  PetscInt     nnbr;        /* neighbour ranks */
+  PetscMPIInt *nbr;         /* [nnbr] ascending */
+  /* ghosts, rebuilt each step */
+  PetscInt     ng, cap;
+  PetscReal   *x, *v;       /* [ng][3] */
+  PetscReal   *rho, *p, *m;
+  PetscInt    *kind, *cell;
+  PetscInt64  *id;
+  PetscSF      sf;
+  MPI_Datatype vec3;
+  PetscInt    *sendbuf, *recvbuf; /* (index, cell) pairs */
+  PetscInt     sendcap, recvcap;
+  PetscInt    *scount, *rcount;   /* [nnbr] particles to and from each neighbour */
+  PetscLogDouble nsent;     /* ghosts sent at the last build */
+} SphHalo;
+
+PETSC_EXTERN PetscErrorCode SphHaloCreate(MPI_Comm, SphHalo *);
+PETSC_EXTERN PetscErrorCode SphHaloDestroy(SphHalo *);
+/* After the cell-to-rank map changed: which owned cells border which ranks. */
+PETSC_EXTERN PetscErrorCode SphHaloSetUpTopology(SphHalo *, const SphGrid *);
+/* After migration and the cell sort: choose the ghosts, build the SF, fetch every ghost field, and
+   add the ghost cells to the grid's cell lists. f: owned fields, checked out. */
+PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *f);
+/* Refresh ghost position, velocity, density and pressure from their owners. */
+PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
+#endif

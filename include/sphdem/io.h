@@ -1,0 +1,34 @@
+#ifndef SPHDEM_IO_H
+#define SPHDEM_IO_H
+/* Output: one HDF5 file per output step written collectively by all ranks, one XDMF file that
+   ParaView opens as a time series, and the diagnostics CSV (rank 0). */
+#include <sphdem/particles.h>
+
+typedef struct {
+  PetscReal time, dt;
+  PetscReal ekin, epot;      /* J; epot = -sum m g.x over fluid particles */
+  PetscReal vmax;            /* m/s, fluid */
+  PetscReal rhomin, rhomax;  /* kg/m^3, fluid */
+  PetscInt  nparticles;      /* global */
+  PetscInt  step;
+} SphDiagnostics;
+
+typedef struct _n_SphIO *SphIO;
+
+PETSC_EXTERN PetscErrorCode SphIOCreate(MPI_Comm, SphIO *);
+/* Options: -out_dir (directory, default "output"), -out_interval (s of simulated time, default 0.01;
+   0 writes only the first and last states), -out_none (write nothing) */
+PETSC_EXTERN PetscErrorCode SphIOSetFromOptions(SphIO);
+/* Creates the directory (rank 0, error on every rank if that fails), opens diagnostics.csv. */
+PETSC_EXTERN PetscErrorCode SphIOSetUp(SphIO);
+PETSC_EXTERN PetscErrorCode SphIOView(SphIO, PetscViewer);
+/* Is an output due at time t? Sets *due. */
+PETSC_EXTERN PetscErrorCode SphIOOutputDue(SphIO, PetscReal t, PetscBool *due);
+/* Write D/particles_NNNNN.h5 from the owned particles in f (collective) and rewrite D/sphdem.xmf.
+   Advances the next output time. */
+PETSC_EXTERN PetscErrorCode SphIOWriteParticles(SphIO, PetscReal t, PetscInt step, const SphFields *f);
+/* Append one row to D/diagnostics.csv (rank 0 writes; values must already be global). */
+PETSC_EXTERN PetscErrorCode SphIOWriteDiagnostics(SphIO, const SphDiagnostics *);
+PETSC_EXTERN PetscErrorCode SphIOGetDirectory(SphIO, const char **);
+PETSC_EXTERN PetscErrorCode SphIODestroy(SphIO *);
+#endif

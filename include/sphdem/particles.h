@@ -1,0 +1,59 @@
+#ifndef SPHDEM_PARTICLES_H
+#define SPHDEM_PARTICLES_H
+/* The particle store: a DMSwarm (basic type) with one field per quantity, and the pointer bundle
+   that every sweep fetches once. Owned particles only; ghosts live in the halo module. */
+#include <petscdmswarm.h>
+
+typedef enum { SPH_KIND_FLUID = 0, SPH_KIND_FIXED = 1, SPH_KIND_MOVING = 2 } SphKind;
+PETSC_EXTERN const char *const SphKindNames[];
+
+/* Field names as registered in the DMSwarm (and as written to HDF5). */
+#define SPH_FIELD_POSITION "position" /* [n][3] m       */
+#define SPH_FIELD_VELOCITY "velocity" /* [n][3] m/s     */
+#define SPH_FIELD_DENSITY  "density"  /* kg/m^3         */
+#define SPH_FIELD_PRESSURE "pressure" /* Pa             */
+#define SPH_FIELD_MASS     "mass"     /* kg             */
+#define SPH_FIELD_KIND     "kind"     /* SphKind        */
+#define SPH_FIELD_VELPRE   "vel_pre"  /* [n][3] integrator: velocity at the start of the step */
+#define SPH_FIELD_RHOPRE   "rho_pre"  /* integrator: density at the start of the step */
+/* The global id is DMSwarm's own "DMSwarm_pid" field (PetscInt64), assigned by the scene; the owner
+   rank is "DMSwarm_rank". */
+
+typedef struct {
+  PetscInt    n;      /* owned particles */
+  PetscReal  *x;      /* [n][3] */
+  PetscReal  *v;      /* [n][3] */
+  PetscReal  *rho;
+  PetscReal  *p;
+  PetscReal  *m;
+  PetscInt   *kind;
+  PetscInt64 *id;
+  PetscInt   *rank;
+  PetscReal  *vpre;   /* [n][3] */
+  PetscReal  *rhopre;
+} SphFields;
+
+typedef struct {
+  DM          sw;
+  MPI_Comm    comm;
+  PetscMPIInt rank, size;
+  PetscBool   fields_out; /* a SphFields bundle is checked out */
+  PetscReal  *perm_buf;   /* scratch for reordering, grown on demand */
+  size_t      perm_buf_size;
+} SphParticles;
+
+PETSC_EXTERN PetscErrorCode SphParticlesCreate(MPI_Comm, SphParticles *);
+PETSC_EXTERN PetscErrorCode SphParticlesDestroy(SphParticles *);
+PETSC_EXTERN PetscErrorCode SphParticlesGetLocalSize(SphParticles *, PetscInt *);
+PETSC_EXTERN PetscErrorCode SphParticlesGetGlobalSize(SphParticles *, PetscInt *);
+/* Resize the local store to n particles (values of new slots undefined). Restore fields first. */
+PETSC_EXTERN PetscErrorCode SphParticlesSetLocalSize(SphParticles *, PetscInt);
+/* Fetch every field pointer once; restore before any size change or migration. */
+PETSC_EXTERN PetscErrorCode SphParticlesGetFields(SphParticles *, SphFields *);
+PETSC_EXTERN PetscErrorCode SphParticlesRestoreFields(SphParticles *, SphFields *);
+/* Reorder all fields: new slot i takes old slot perm[i]. */
+PETSC_EXTERN PetscErrorCode SphParticlesPermute(SphParticles *, const PetscInt perm[]);
+/* Send particle i to rank dest[i] (dest[i] < 0: remove it). Collective, with a fixed cost: call it
+   only when some rank has particles to send or remove. */
+PETSC_EXTERN PetscErrorCode SphParticlesMigrate(SphParticles *, const PetscInt dest[]);
+#endif

@@ -1,0 +1,21 @@
+#ifndef SPHDEM_PARTITION_H
+#define SPHDEM_PARTITION_H
+/* METIS partition of the uniform cell grid: 26-neighbour cell graph, vertex weight 1 + particles in
+   the cell (air costs almost nothing), rank 0 partitions and broadcasts, one rank skips METIS; new
+   parts are relabelled against the old map so that most particles keep their rank. */
+#include <petscsys.h>
+
+typedef struct {
+  PetscReal imbalance_max;  /* -partition_imbalance: repartition when max/mean load exceeds it (default 1.10) */
+  PetscInt  check_interval; /* -partition_check_interval: steps between imbalance checks (default 20) */
+  PetscInt  nrepartitions;  /* how many times the domain was repartitioned */
+} SphPartition;
+
+PETSC_EXTERN PetscErrorCode SphPartitionSetFromOptions(SphPartition *);
+/* ncell[3]: cells per direction, cell index c = (k*ncell[1] + j)*ncell[0] + i.
+   count[c]: local particles per cell on this rank (summed over ranks inside).
+   oldowner: previous cell-to-rank map or NULL. owner (out, every rank): new map, size ncells. */
+PETSC_EXTERN PetscErrorCode SphPartitionCells(MPI_Comm, const PetscInt ncell[3], const PetscInt count[], const PetscInt oldowner[], PetscInt owner[]);
+/* Load imbalance of the current map: max over ranks of owned particles / mean (collective). */
+PETSC_EXTERN PetscErrorCode SphPartitionImbalance(MPI_Comm, PetscInt nlocal, PetscReal *imbalance);
+#endif

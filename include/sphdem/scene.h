@@ -1,0 +1,34 @@
+#ifndef SPHDEM_SCENE_H
+#define SPHDEM_SCENE_H
+/* The scene, read from PETSc options: particle spacing, an open-top box tank, fluid blocks, fixed box
+   obstacles, gravity and the domain box. All particles sit on one lattice, anchor + (i + 1/2) dp, so
+   walls, obstacles and water fit together at spacing dp; the tank walls lie outside its inner box. */
+#include <sphdem/particles.h>
+#include <sphdem/fluid.h>
+
+#define SPH_MAX_BOXES 64
+
+typedef struct {
+  PetscReal dp;                 /* -dp [m] */
+  PetscBool has_tank;
+  PetscReal tank_origin[3];     /* -tank_origin: inner corner [m] */
+  PetscReal tank_size[3];       /* -tank_size: inner size [m] */
+  PetscInt  layers;             /* -boundary_layers */
+  PetscInt  nfluid, nobstacle;
+  PetscReal fluid[6 * SPH_MAX_BOXES];    /* -fluid_boxes x0,y0,z0,x1,y1,z1,... */
+  PetscReal obstacle[6 * SPH_MAX_BOXES]; /* -obstacle_boxes */
+  PetscReal g[3];               /* -gravity */
+  PetscReal domain_lo[3], domain_hi[3];
+  PetscReal anchor[3];
+  PetscReal depth;              /* deepest fluid block [m] */
+  PetscInt  nfluid_particles, nwall_particles, nobstacle_particles; /* global */
+} SphScene;
+
+PETSC_EXTERN PetscErrorCode SphSceneSetFromOptions(SphScene *, MPI_Comm);
+/* The domain box needs the kernel support (a margin of 2h around everything). */
+PETSC_EXTERN PetscErrorCode SphSceneSetDomain(SphScene *, PetscReal support, MPI_Comm);
+/* Create this rank's share of the particles (before the first decomposition: id modulo size),
+   with the hydrostatic density of eq. 16 and the pressure of eq. 6. */
+PETSC_EXTERN PetscErrorCode SphSceneGenerate(SphScene *, const SphFluid *, SphParticles *);
+PETSC_EXTERN PetscErrorCode SphSceneView(SphScene *, PetscViewer);
+#endif

@@ -1,0 +1,29 @@
+#ifndef SPHDEM_TS_H
+#define SPHDEM_TS_H
+/* The explicit time loop, in the manner of PETSc TS: -ts_max_time, -ts_max_steps, -ts_dt (a fixed
+   step) or an adaptive step from the acoustic, viscous and force limits with -ts_cfl, and a monitor.
+   Scheme: symplectic midpoint (two force evaluations per step, as DualSPHysics' Symplectic):
+     predictor  x' = x + dt/2 (v + xsph), v' = v + dt/2 a, rho' = rho + dt/2 drho
+     corrector  v1 = v + dt a', x1 = x' + dt/2 (v1 + xsph'), rho1 = rho (2 - e)/(2 + e), e = -drho'/rho' dt */
+#include <petscsys.h>
+
+typedef struct {
+  PetscReal max_time;       /* -ts_max_time [s] */
+  PetscInt  max_steps;      /* -ts_max_steps */
+  PetscReal dt_fixed;       /* -ts_dt [s], 0: adaptive */
+  PetscReal cfl;            /* -ts_cfl */
+  PetscInt  monitor;        /* -ts_monitor_interval [steps] (0: none) */
+  /* state */
+  PetscReal t, dt, dt_stable;
+  PetscInt  step;
+  PetscBool warned_dt;
+  PetscLogDouble wall0, wall_run;
+  PetscLogDouble particle_steps, pairs;
+} SphTS;
+
+struct _n_SphSim;
+PETSC_EXTERN PetscErrorCode SphTSSetFromOptions(SphTS *, MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphTSView(SphTS *, PetscViewer);
+/* Run the loop until max_time or max_steps; outputs and monitors on the way. */
+PETSC_EXTERN PetscErrorCode SphTSSolve(SphTS *, struct _n_SphSim *);
+#endif

@@ -1,0 +1,113 @@
+#include <sphdem/app.h>
+#include <sys/resource.h>
+
+PetscErrorCode SphPeakRSS(PetscLogDouble *kb)
+{
+  struct rusage ru;
+
+  PetscFunctionBeginUser;
+  PetscCheck(getrusage(RUSAGE_SELF, &ru) == 0, PETSC_COMM_SELF, PETSC_ERR_SYS, "getrusage failed");
+  *kb = (PetscLogDouble)ru.ru_maxrss;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSimCreate(MPI_Comm comm, SphSim *sim)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(sim, sizeof(*sim)));
+  sim->comm = comm;
+  PetscCallMPI(MPI_Comm_rank(comm, &sim->rank));
+  PetscCallMPI(MPI_Comm_size(comm, &sim->size));
+  PetscCall(SphLogRegister());
+  PetscCall(SphPeakRSS(&sim->rss0));
+  PetscFunctionReturn(0);
+}
+
+/* Mistyped or unknown options stop the run: the optimized PETSc build would ignore them silently. */
+static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
+{
+  PetscInt N;
+  char   **names, **values;
+  char     list[2048] = "";
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &N, &names, &values));
+  for (PetscInt i = 0; i < N; i++) {
+    PetscCall(PetscStrlcat(list, " -", sizeof(list)));
+    PetscCall(PetscStrlcat(list, names[i], sizeof(list)));
+  }
+  PetscCall(PetscOptionsLeftRestore(NULL, &N, &names, &values));
+  PetscCheck(N == 0, comm, PETSC_ERR_ARG_WRONG, "%" PetscInt_FMT " unknown or unused option(s):%s. See sphdem -help for the options and their units", N, list);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSimSetUp(SphSim *sim)
+{
+  PetscViewer v = PETSC_VIEWER_STDOUT_(sim->comm);
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Setup, 0, 0, 0, 0));
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-help", &sim->help));
+  PetscCall(SphSceneSetFromOptions(&sim->scene, sim->comm));
+  PetscCall(SphFluidSetFromOptions(&sim->fluid, sim->comm));
+  PetscCall(SphGridSetFromOptions(&sim->grid));
+  PetscCall(SphPartitionSetFromOptions(&sim->part));
+  PetscCall(SphIOCreate(sim->comm, &sim->io));
+  PetscCall(SphIOSetFromOptions(sim->io));
+  PetscCall(SphTSSetFromOptions(&sim->ts, sim->comm));
+  if (sim->help) {
+    PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(RejectLeftoverOptions(sim->comm));
+
+  PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g));
+  PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
+  PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
+  PetscCall(SphParticlesCreate(sim->comm, &sim->ps));
+  PetscCall(SphSceneGenerate(&sim->scene, &sim->fluid, &sim->ps));
+  PetscCall(SphHaloCreate(sim->comm, &sim->halo));
+  PetscCall(SphDomainCreate(&sim->dom));
+
+  PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
+  PetscCall(SphSceneView(&sim->scene, v));
+  PetscCall(SphFluidView(&sim->fluid, v));
+  PetscCall(SphGridView(&sim->grid, v));
+  PetscCall(SphTSView(&sim->ts, v));
+  PetscCall(SphIOView(sim->io, v));
+  PetscCall(SphIOSetUp(sim->io));
+  PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSimRun(SphSim *sim)
+{
+  PetscLogDouble rss = 0, rssd, tot[2], loc[2];
+  PetscInt       N;
+
+  PetscFunctionBeginUser;
+  if (sim->help) PetscFunctionReturn(0);
+  PetscCall(SphTSSolve(&sim->ts, sim));
+  PetscCall(SphPeakRSS(&rss));
+  rssd   = rss - sim->rss0;
+  loc[0] = rss;
+  loc[1] = rssd;
+  PetscCall(MPIU_Allreduce(loc, tot, 2, MPIU_PETSCLOGDOUBLE, MPI_SUM, sim->comm));
+  PetscCall(SphParticlesGetGlobalSize(&sim->ps, &N));
+  PetscCall(PetscPrintf(sim->comm, "Run: %" PetscInt_FMT " steps, %.3f s simulated, %.2f s wall in the loop; %.4g particle-steps/s, %.4g pair interactions/s\n", sim->ts.step, (double)sim->ts.t, sim->ts.wall_run, sim->ts.particle_steps / sim->ts.wall_run, sim->ts.pairs / sim->ts.wall_run));
+  PetscCall(PetscPrintf(sim->comm, "Memory: peak resident %.1f MB over all ranks (%.0f bytes/particle); %.1f MB above start-up (%.0f bytes/particle)\n", tot[0] / 1024.0, tot[0] * 1024.0 / PetscMax(N, 1), tot[1] / 1024.0, tot[1] * 1024.0 / PetscMax(N, 1)));
+  PetscCall(PetscPrintf(sim->comm, "Domain: %" PetscInt_FMT " particles at the end, %" PetscInt_FMT " removed after leaving the domain, %" PetscInt_FMT " migrations, %" PetscInt_FMT " repartitions\n", N, sim->dom.nremoved, sim->dom.nmigrations, sim->part.nrepartitions));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSimDestroy(SphSim *sim)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SphIODestroy(&sim->io));
+  if (sim->ps.sw) PetscCall(SphParticlesDestroy(&sim->ps));
+  PetscCall(SphHaloDestroy(&sim->halo));
+  PetscCall(SphDomainDestroy(&sim->dom));
+  PetscCall(SphGridDestroy(&sim->grid));
+  PetscCall(SphFluidDestroy(&sim->fluid));
+  PetscFunctionReturn(0);
+}

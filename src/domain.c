@@ -1,0 +1,158 @@
+#include <sphdem/domain.h>
+#include <sphdem/log.h>
+
+PetscErrorCode SphDomainCreate(SphDomain *dom)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(dom, sizeof(*dom)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphDomainDestroy(SphDomain *dom)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree2(dom->cell, dom->work));
+  PetscCall(PetscFree3(dom->lidx, dom->ocell, dom->hist));
+  dom->cap = 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode DomainReserve(SphDomain *dom, PetscInt n)
+{
+  PetscFunctionBeginUser;
+  if (n <= dom->cap && dom->cell) PetscFunctionReturn(0);
+  PetscCall(PetscFree2(dom->cell, dom->work));
+  dom->cap = (PetscInt)(1.1 * n) + 16;
+  PetscCall(PetscMalloc2(dom->cap, &dom->cell, dom->cap, &dom->work));
+  PetscFunctionReturn(0);
+}
+
+/* After the cell-to-rank map changed: the owned-cell index used by the sort, and the halo topology. */
+static PetscErrorCode DomainSetUpMap(SphDomain *dom, SphGrid *g, SphHalo *halo)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree3(dom->lidx, dom->ocell, dom->hist));
+  dom->nocell = 0;
+  for (PetscInt c = 0; c < g->ncells; c++) if (g->owner[c] == g->rank) dom->nocell++;
+  PetscCall(PetscMalloc3(g->ncells, &dom->lidx, dom->nocell + 1, &dom->ocell, dom->nocell + 1, &dom->hist));
+  dom->nocell = 0;
+  for (PetscInt c = 0; c < g->ncells; c++) {
+    dom->lidx[c] = -1;
+    if (g->owner[c] == g->rank) { dom->lidx[c] = dom->nocell; dom->ocell[dom->nocell++] = c; }
+  }
+  PetscCall(SphHaloSetUpTopology(halo, g));
+  PetscFunctionReturn(0);
+}
+
+/* Cell and destination of every owned particle; returns local counts of movers and leavers. */
+static PetscErrorCode DomainBin(SphDomain *dom, SphParticles *ps, const SphGrid *g, PetscInt *nmove, PetscInt *nout)
+{
+  SphFields f;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesGetFields(ps, &f));
+  PetscCall(DomainReserve(dom, f.n));
+  *nmove = *nout = 0;
+  for (PetscInt i = 0; i < f.n; i++) {
+    const PetscInt c = SphGridCellOf(g, &f.x[3 * i]);
+    dom->cell[i] = c;
+    if (c < 0) { dom->work[i] = -1; (*nout)++; }
+    else {
+      dom->work[i] = g->owner[c];
+      if (dom->work[i] != g->rank) (*nmove)++;
+    }
+  }
+  PetscCall(SphParticlesRestoreFields(ps, &f));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo)
+{
+  PetscInt  n, *count, *old = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesGetLocalSize(ps, &n));
+  PetscCall(PetscCalloc1(g->ncells, &count));
+  for (PetscInt i = 0; i < n; i++) if (dom->cell[i] >= 0) count[dom->cell[i]]++;
+  if (dom->decomposed) {
+    PetscCall(PetscMalloc1(g->ncells, &old));
+    PetscCall(PetscArraycpy(old, g->owner, g->ncells));
+  }
+  PetscCall(SphPartitionCells(PETSC_COMM_WORLD, g->N, count, old, g->owner));
+  /* padding cells stay nobody's: they never hold particles */
+  for (PetscInt k = 0; k < g->N[2]; k++)
+    for (PetscInt j = 0; j < g->N[1]; j++)
+      for (PetscInt i = 0; i < g->N[0]; i++)
+        if (i == 0 || j == 0 || k == 0 || i == g->N[0] - 1 || j == g->N[1] - 1 || k == g->N[2] - 1) g->owner[(k * g->N[1] + j) * g->N[0] + i] = -1;
+  PetscCall(PetscFree(old));
+  PetscCall(PetscFree(count));
+  PetscCall(DomainSetUpMap(dom, g, halo));
+  part->nrepartitions++;
+  dom->decomposed = PETSC_TRUE;
+  for (PetscInt i = 0; i < n; i++) dom->work[i] = dom->cell[i] < 0 ? -1 : g->owner[dom->cell[i]];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo, PetscInt step)
+{
+  PetscInt  nmove, nout, loc[2], glob[2], n;
+  SphFields f;
+  PetscBool sorted = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Migrate, 0, 0, 0, 0));
+  PetscCall(DomainBin(dom, ps, g, &nmove, &nout));
+  if (!dom->decomposed || (g->size > 1 && step % part->check_interval == 0)) {
+    PetscBool repart = !dom->decomposed;
+    if (!repart) {
+      PetscCall(SphParticlesGetLocalSize(ps, &n));
+      PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, n, &dom->imbalance));
+      repart = (PetscBool)(dom->imbalance > part->imbalance_max);
+    }
+    if (repart) {
+      PetscCall(DomainRepartition(dom, ps, g, part, halo));
+      nmove = 0;
+      PetscCall(SphParticlesGetLocalSize(ps, &n));
+      for (PetscInt i = 0; i < n; i++) if (dom->work[i] >= 0 && dom->work[i] != g->rank) nmove++;
+    }
+  }
+  loc[0] = nmove;
+  loc[1] = nout;
+  PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD));
+  if (glob[0] + glob[1] > 0) {
+    PetscCall(SphParticlesMigrate(ps, dom->work));
+    dom->nremoved += glob[1];
+    dom->nmigrations++;
+    PetscCall(DomainBin(dom, ps, g, &nmove, &nout));
+    PetscCheck(nmove == 0 && nout == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Migration left %" PetscInt_FMT " particles on the wrong rank", nmove + nout);
+  }
+  PetscCall(PetscLogEventEnd(SPH_Migrate, 0, 0, 0, 0));
+
+  /* Counting sort of the owned particles by cell (cells ascending), so neighbours sit together. */
+  PetscCall(PetscLogEventBegin(SPH_Sort, 0, 0, 0, 0));
+  PetscCall(SphParticlesGetLocalSize(ps, &n));
+  PetscCall(PetscArrayzero(dom->hist, dom->nocell + 1));
+  for (PetscInt i = 0; i < n; i++) {
+    const PetscInt k = dom->lidx[dom->cell[i]];
+    dom->hist[k + 1]++;
+    if (i && k < dom->lidx[dom->cell[i - 1]]) sorted = PETSC_FALSE;
+  }
+  if (!sorted) {
+    for (PetscInt k = 0; k < dom->nocell; k++) dom->hist[k + 1] += dom->hist[k];
+    for (PetscInt i = 0; i < n; i++) dom->work[dom->hist[dom->lidx[dom->cell[i]]]++] = i;
+    PetscCall(SphParticlesPermute(ps, dom->work));
+    for (PetscInt i = 0; i < n; i++) dom->work[i] = dom->cell[dom->work[i]];
+    PetscCall(PetscArraycpy(dom->cell, dom->work, n));
+    dom->nsorts++;
+  }
+  PetscCall(PetscLogEventEnd(SPH_Sort, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(SPH_CellList, 0, 0, 0, 0));
+  PetscCall(SphGridClearLists(g));
+  PetscCall(SphGridAddSortedSet(g, n, dom->cell, PETSC_TRUE));
+  PetscCall(PetscLogEventEnd(SPH_CellList, 0, 0, 0, 0));
+  PetscCall(SphParticlesGetFields(ps, &f));
+  PetscCall(SphHaloBuild(halo, g, &f));
+  PetscCall(SphParticlesRestoreFields(ps, &f));
+  PetscFunctionReturn(0);
+}

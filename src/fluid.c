@@ -1,0 +1,271 @@
+#include <sphdem/fluid.h>
+#include <sphdem/log.h>
+
+const char *const SphDiffusionTypes[] = {"none", "molteni", "fourtakas", "SphDiffusionType", "SPH_DIFFUSION_", NULL};
+
+PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
+{
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  fl->ktype     = SPH_KERNEL_WENDLAND;
+  fl->hfac      = 1.2;
+  fl->rho0      = 1000.0;
+  fl->gamma     = 7.0;
+  fl->c0        = -1;
+  fl->vref      = -1;
+  fl->c0_factor = 10.0;
+  fl->nu        = 1.0e-6;
+  fl->alpha     = 0.0;
+  fl->eps       = 0.5;
+  fl->dd        = SPH_DIFFUSION_NONE;
+  fl->delta     = 0.1;
+  PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
+  PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
+  PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
+  PetscCall(PetscOptionsReal("-sph_rho0", "Reference density rho0 [kg/m^3]", "SphFluidSetFromOptions", fl->rho0, &fl->rho0, NULL));
+  PetscCall(PetscOptionsReal("-sph_gamma", "Tait exponent gamma (eq. 6) [-]", "SphFluidSetFromOptions", fl->gamma, &fl->gamma, NULL));
+  PetscCall(PetscOptionsReal("-sph_c0", "Sound speed c0 [m/s] (default: c0_factor * vref)", "SphFluidSetFromOptions", fl->c0, &fl->c0, &set));
+  PetscCheck(!set || fl->c0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_c0 must be positive [m/s], got %g", (double)fl->c0);
+  PetscCall(PetscOptionsReal("-sph_vref", "Reference flow speed for the sound speed [m/s] (default 2 sqrt(g H), H the deepest water)", "SphFluidSetFromOptions", fl->vref, &fl->vref, &set));
+  PetscCheck(!set || fl->vref > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_vref must be positive [m/s], got %g", (double)fl->vref);
+  PetscCall(PetscOptionsReal("-sph_c0_factor", "Sound speed over the reference speed [-]", "SphFluidSetFromOptions", fl->c0_factor, &fl->c0_factor, NULL));
+  PetscCall(PetscOptionsReal("-sph_nu", "Kinematic viscosity of the laminar term (eq. 5) [m^2/s]; 0 turns it off", "SphFluidSetFromOptions", fl->nu, &fl->nu, NULL));
+  PetscCall(PetscOptionsReal("-sph_visc_alpha", "Monaghan artificial viscosity alpha [-]; 0 (default, as in the paper) turns it off", "SphFluidSetFromOptions", fl->alpha, &fl->alpha, NULL));
+  PetscCall(PetscOptionsReal("-sph_xsph_eps", "XSPH coefficient epsilon (eq. 7) [-]; 0 turns it off", "SphFluidSetFromOptions", fl->eps, &fl->eps, NULL));
+  PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
+  PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
+  PetscOptionsEnd();
+  PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
+  PetscCheck(fl->rho0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_rho0 must be positive [kg/m^3], got %g", (double)fl->rho0);
+  PetscCheck(fl->gamma >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_gamma must be >= 1, got %g", (double)fl->gamma);
+  PetscCheck(fl->c0_factor > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_c0_factor must be positive, got %g", (double)fl->c0_factor);
+  PetscCheck(fl->nu >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_nu must be >= 0 [m^2/s], got %g", (double)fl->nu);
+  PetscCheck(fl->alpha >= 0 && fl->alpha <= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_visc_alpha must be in [0, 2], got %g", (double)fl->alpha);
+  PetscCheck(fl->eps >= 0 && fl->eps <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_xsph_eps must be in [0, 1], got %g", (double)fl->eps);
+  PetscCheck(fl->delta >= 0 && fl->delta <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_delta must be in [0, 1], got %g", (double)fl->delta);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const PetscReal g[3])
+{
+  PetscFunctionBeginUser;
+  fl->dp = dp;
+  fl->h  = fl->hfac * PetscSqrtReal(3.0) * dp;
+  for (int d = 0; d < 3; d++) fl->g[d] = g[d];
+  fl->gmag = PetscSqrtReal(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (fl->c0 <= 0) {
+    if (fl->vref <= 0) fl->vref = 2.0 * PetscSqrtReal(PetscMax(fl->gmag * depth, 0.0));
+    PetscCheck(fl->vref > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE, "Cannot derive the sound speed: no water depth or no gravity; give -sph_c0 or -sph_vref");
+    fl->c0 = fl->c0_factor * fl->vref;
+  }
+  fl->B    = fl->c0 * fl->c0 * fl->rho0 / fl->gamma;
+  fl->eta2 = 0.01 * fl->h * fl->h;
+  PetscCall(SphKernelSetUp(&fl->kernel, fl->ktype, fl->h));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(v, "Fluid: WCSPH, %s kernel, h = %.4g m (hfac %.3g), rho0 = %g kg/m^3, c0 = %.4g m/s, gamma = %g, B = %.4g Pa\n", SphKernelTypes[fl->ktype], (double)fl->h, (double)fl->hfac, (double)fl->rho0, (double)fl->c0, (double)fl->gamma, (double)fl->B));
+  PetscCall(PetscViewerASCIIPrintf(v, "  laminar nu = %g m^2/s, artificial viscosity alpha = %g, XSPH eps = %g, density diffusion %s (delta %g)\n", (double)fl->nu, (double)fl->alpha, (double)fl->eps, SphDiffusionTypes[fl->dd], (double)fl->delta));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphFluidDestroy(SphFluid *fl)
+{
+  PetscFunctionBeginUser;
+  for (int s = 0; s < 2; s++) {
+    PetscCall(PetscFree3(fl->acc[s], fl->drho[s], fl->xsph[s]));
+    fl->cap[s] = 0;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphFluidReserve(SphFluid *fl, PetscInt s, PetscInt n)
+{
+  PetscFunctionBeginUser;
+  if (n <= fl->cap[s] && fl->acc[s]) PetscFunctionReturn(0);
+  PetscCall(PetscFree3(fl->acc[s], fl->drho[s], fl->xsph[s]));
+  fl->cap[s] = (PetscInt)(1.1 * n) + 16;
+  PetscCall(PetscMalloc3(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s]));
+  PetscFunctionReturn(0);
+}
+
+PetscReal SphFluidHydrostaticDensity(const SphFluid *fl, PetscReal depth)
+{
+  if (depth <= 0) return fl->rho0;
+  return fl->rho0 * PetscPowReal(1.0 + fl->rho0 * fl->gmag * depth / fl->B, 1.0 / fl->gamma);
+}
+
+PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, PetscReal cfl)
+{
+  PetscReal dt = fl->h / (fl->c0 + mumax);
+  if (amax > 0) dt = PetscMin(dt, PetscSqrtReal(fl->h / amax));
+  if (fl->nu > 0) dt = PetscMin(dt, 0.125 * fl->h * fl->h / fl->nu);
+  return cfl * dt;
+}
+
+/* ---------------------------------------------------------------------------------------------
+   The pair sweep. Each pair within 2h is visited once (half stencil, i < j inside a cell) and
+   updates both particles. Which terms exist is decided before the sweep: the kernel and the term
+   flags are compile-time constants of each instantiation below, so the hot loop has no branch on
+   options. */
+#define SWEEP_AV   1
+#define SWEEP_LAM  2
+#define SWEEP_XSPH 4
+/* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
+
+typedef struct {
+  SphKernel k;
+  PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1, hc2;
+} SweepConst;
+
+typedef struct {
+  PetscReal *acc, *drho, *xsph;
+} SweepOut;
+
+static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscReal *mumax, PetscInt *npairs)
+{
+  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = FL >> 3;
+  PetscReal mu_max = *mumax;
+  PetscInt  np = 0;
+
+  for (PetscInt i = a0; i < a1; i++) {
+    const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
+    const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
+    const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = A->p[i] / (rhoi * rhoi);
+    const int       fi = A->kind[i] == 0;
+    PetscReal       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;
+    for (PetscInt j = self ? i + 1 : b0; j < b1; j++) {
+      const PetscReal dx = xi - B->x[3 * j], dy = yi - B->x[3 * j + 1], dz = zi - B->x[3 * j + 2];
+      const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= C->support2) continue;
+      const int fj = B->kind[j] == 0;
+      if (!(fi | fj)) continue; /* two boundary particles: nothing to exchange */
+      const PetscReal r = PetscSqrtReal(r2), F = SphKernelF(&C->k, (SphKernelType)KT, r);
+      const PetscReal du = ui - B->v[3 * j], dv = vi - B->v[3 * j + 1], dw = wi - B->v[3 * j + 2];
+      const PetscReal vdr = du * dx + dv * dy + dw * dz;
+      const PetscReal rhoj = B->rho[j], mj = B->m[j];
+      const PetscReal mu = C->h * vdr / (r2 + C->eta2);
+      np++;
+      mu_max = PetscMax(mu_max, PetscAbsReal(mu));
+      /* continuity, eq. 4 */
+      PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
+      /* pressure, eq. 5, and Monaghan's artificial viscosity */
+      PetscReal pij = Pi + B->p[j] / (rhoj * rhoj);
+      if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 / (rhoi + rhoj);
+      PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
+      ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
+      PetscReal bx = mi * fx, by = mi * fy, bz = mi * fz;
+      /* laminar viscosity, eq. 5 (Lo and Shao) */
+      if (LAM) {
+        const PetscReal l = C->nu4 * F / (rhoi + rhoj);
+        ax += mj * l * du; ay += mj * l * dv; az += mj * l * dw;
+        bx -= mi * l * du; by -= mi * l * dv; bz -= mi * l * dw;
+      }
+      oB->acc[3 * j] += bx; oB->acc[3 * j + 1] += by; oB->acc[3 * j + 2] += bz;
+      /* XSPH, eq. 7: the mean velocity of the neighbours, weighted by W */
+      if (XS) {
+        const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 / (rhoi + rhoj);
+        sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
+        oB->xsph[3 * j] += mi * wgt * du; oB->xsph[3 * j + 1] += mi * wgt * dv; oB->xsph[3 * j + 2] += mi * wgt * dw;
+      }
+      /* density diffusion between fluid particles */
+      if (DD && (fi & fj)) {
+        PetscReal dab = rhoi - rhoj;
+        if (DD == 2) { /* minus the hydrostatic difference rho^H_j - rho^H_i, eq. 6 inverted to 2nd order */
+          const PetscReal y = -(C->gB[0] * dx + C->gB[1] * dy + C->gB[2] * dz);
+          dab += C->rho0 * y * (C->hc1 + C->hc2 * y);
+        }
+        dri += C->dd2 * dab * F * mj / rhoj;
+        drj -= C->dd2 * dab * F * mi / rhoi;
+      }
+      dr += dri;
+      oB->drho[j] += drj;
+    }
+    oA->acc[3 * i] += ax; oA->acc[3 * i + 1] += ay; oA->acc[3 * i + 2] += az;
+    oA->drho[i] += dr;
+    if (XS) { oA->xsph[3 * i] += sx; oA->xsph[3 * i + 1] += sy; oA->xsph[3 * i + 2] += sz; }
+  }
+  *mumax = mu_max;
+  *npairs += np;
+}
+
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscReal *mumax, PetscLogDouble *npairs)
+{
+  PetscInt np = 0;
+  for (PetscInt a = 0; a < g->nactive; a++) {
+    const PetscInt cA = g->active[a];
+    const int      sA = a < g->nactive_owned ? 0 : 1;
+    const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA];
+    if (!sA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, mumax, &np);
+    for (int s = 0; s < SPH_STENCIL_HALF; s++) {
+      const PetscInt cB = cA + g->half[s];
+      if (!g->count[cB]) continue;
+      const int sB = g->owner[cB] == g->rank ? 0 : 1;
+      if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
+      const PetscInt b0 = g->start[cB];
+      CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[sB], &out[sB], b0, b0 + g->count[cB], 0, mumax, &np);
+    }
+  }
+  *npairs += (PetscLogDouble)np;
+}
+
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscReal *, PetscLogDouble *);
+#define SPH_SWEEP(KT, FL) \
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, mu, np); }
+#define SPH_SWEEP_KT(KT) \
+  SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
+  SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
+  SPH_SWEEP(KT, 16) SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23)
+SPH_SWEEP_KT(0)
+SPH_SWEEP_KT(1)
+#define SPH_SWEEP_ROW(KT) \
+  {Sweep_##KT##_0, Sweep_##KT##_1, Sweep_##KT##_2, Sweep_##KT##_3, Sweep_##KT##_4, Sweep_##KT##_5, Sweep_##KT##_6, Sweep_##KT##_7, \
+   Sweep_##KT##_8, Sweep_##KT##_9, Sweep_##KT##_10, Sweep_##KT##_11, Sweep_##KT##_12, Sweep_##KT##_13, Sweep_##KT##_14, Sweep_##KT##_15, \
+   Sweep_##KT##_16, Sweep_##KT##_17, Sweep_##KT##_18, Sweep_##KT##_19, Sweep_##KT##_20, Sweep_##KT##_21, Sweep_##KT##_22, Sweep_##KT##_23}
+static const SweepFn sweeps[2][24] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
+
+PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2])
+{
+  SweepConst C;
+  SweepOut   out[2];
+  int        flags = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_FluidPairs, 0, 0, 0, 0));
+  for (int s = 0; s < 2; s++) {
+    PetscCall(SphFluidReserve(fl, s, set[s].n));
+    out[s].acc  = fl->acc[s];
+    out[s].drho = fl->drho[s];
+    out[s].xsph = fl->xsph[s];
+    PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
+    PetscCall(PetscArrayzero(out[s].drho, set[s].n));
+    PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
+  }
+  C.k        = fl->kernel;
+  C.support2 = fl->kernel.support * fl->kernel.support;
+  C.h        = fl->h;
+  C.eta2     = fl->eta2;
+  C.alphac0  = fl->alpha * fl->c0;
+  C.nu4      = 4.0 * fl->nu;
+  C.eps      = fl->eps;
+  C.dd2      = 2.0 * fl->delta * fl->h * fl->c0;
+  C.rho0     = fl->rho0;
+  for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
+  C.hc1 = 1.0 / fl->gamma;
+  C.hc2 = (1.0 - fl->gamma) / (2.0 * fl->gamma * fl->gamma);
+  if (fl->alpha > 0) flags |= SWEEP_AV;
+  if (fl->nu > 0) flags |= SWEEP_LAM;
+  if (fl->eps > 0) flags |= SWEEP_XSPH;
+  if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
+  fl->mumax  = 0;
+  fl->npairs = 0;
+  sweeps[fl->ktype][flags](&C, g, set, out, &fl->mumax, &fl->npairs);
+  fl->npairs_total += fl->npairs;
+  PetscCall(PetscLogFlops(60.0 * fl->npairs));
+  PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

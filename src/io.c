@@ -1,0 +1,396 @@
+/* Output: collective parallel-HDF5 particle files, an XDMF 3 index over them, and the diagnostics
+   CSV. Only rank 0 touches the file system outside HDF5; its outcome is broadcast so that a
+   failure is reported on every rank instead of leaving the others waiting in the next collective. */
+#define _POSIX_C_SOURCE 200809L /* mkdir, stat under -std=c11 */
+#include <sphdem/io.h>
+#include <sphdem/log.h>
+#include <hdf5.h>
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+
+#if !defined(PETSC_USE_REAL_DOUBLE)
+  #error "sphdem io writes PetscReal as float64 without conversion; build PETSc with double precision"
+#endif
+
+#define SPH_IO_NAME_LEN 32 /* "particles_NNNNN.h5" and room to spare */
+
+typedef struct {
+  PetscReal  time;
+  PetscInt64 n; /* global particle count */
+  char       file[SPH_IO_NAME_LEN];
+} SphIOEntry;
+
+struct _n_SphIO {
+  MPI_Comm    comm;
+  PetscMPIInt rank, size;
+  char        dir[PETSC_MAX_PATH_LEN];
+  PetscReal   interval; /* s of simulated time; 0: first state and forced writes only */
+  PetscReal   next;     /* next output time, valid once nout > 0 */
+  PetscBool   none, setup;
+  FILE       *csv; /* rank 0 only */
+  PetscInt    nout, maxout;
+  SphIOEntry *out;       /* every written step, for rewriting the XDMF index */
+  int32_t    *ibuf;      /* scratch for kind and rank, converted to int32, grown on demand */
+  PetscInt    ibuf_size; /* entries */
+};
+
+/* Evaluate an HDF5 call (herr_t or hid_t); negative means failure. The HDF5 error stack has
+   already been printed by the library's default handler. */
+#define SphH5Call(expr, fname) \
+  do { \
+    if (PetscUnlikely((expr) < 0)) SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 call %s failed for %s", #expr, fname); \
+  } while (0)
+
+PetscErrorCode SphIOCreate(MPI_Comm comm, SphIO *io)
+{
+  SphIO s;
+
+  PetscFunctionBeginUser;
+  PetscCheck(io, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "Null pointer argument io");
+  PetscCall(PetscNew(&s));
+  s->comm = comm;
+  PetscCallMPI(MPI_Comm_rank(comm, &s->rank));
+  PetscCallMPI(MPI_Comm_size(comm, &s->size));
+  PetscCall(PetscStrncpy(s->dir, "output", sizeof(s->dir)));
+  s->interval = 0.01;
+  s->none     = PETSC_FALSE;
+  *io         = s;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOSetFromOptions(SphIO io)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(io->comm, NULL, "Output options", NULL);
+  PetscCall(PetscOptionsString("-out_dir", "Output directory, created if missing (default output)", "SphIOSetFromOptions", io->dir, io->dir, sizeof(io->dir), NULL));
+  PetscCall(PetscOptionsReal("-out_interval", "Simulated time between particle outputs, s (default 0.01; 0: first state and forced writes only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
+  PetscCall(PetscOptionsBool("-out_none", "Write no output at all: no directory, HDF5, XDMF or CSV (default false)", "SphIOSetFromOptions", io->none, &io->none, NULL));
+  PetscOptionsEnd();
+  PetscCheck(io->interval >= 0, io->comm, PETSC_ERR_ARG_OUTOFRANGE, "-out_interval must be >= 0 (got %g)", (double)io->interval);
+  PetscCheck(io->dir[0], io->comm, PETSC_ERR_ARG_WRONG, "-out_dir must not be empty");
+  PetscFunctionReturn(0);
+}
+
+/* mkdir -p; returns 0 or an errno value. Rank 0 only, so no PETSc error handling inside. */
+static int MkdirP(const char *dir)
+{
+  char        path[PETSC_MAX_PATH_LEN];
+  size_t      len = strlen(dir);
+  struct stat st;
+
+  if (len >= sizeof(path)) return ENAMETOOLONG;
+  memcpy(path, dir, len + 1);
+  for (size_t i = 1; i <= len; i++) {
+    if (path[i] != '/' && path[i] != '\0') continue;
+    if (path[i - 1] == '/') continue; /* repeated or trailing slash */
+    path[i] = '\0';
+    if (mkdir(path, 0777) != 0 && errno != EEXIST) return errno;
+    path[i] = (i == len) ? '\0' : '/';
+  }
+  /* EEXIST also covers a regular file of that name */
+  if (stat(dir, &st) != 0) return errno;
+  if (!S_ISDIR(st.st_mode)) return ENOTDIR;
+  return 0;
+}
+
+PetscErrorCode SphIOSetUp(SphIO io)
+{
+  int  status[2] = {0, 0}; /* stage that failed (1 mkdir, 2 csv), errno */
+  char path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  if (io->setup) PetscFunctionReturn(0);
+  io->setup = PETSC_TRUE;
+  if (io->none) PetscFunctionReturn(0);
+  if (io->rank == 0) {
+    int err = MkdirP(io->dir);
+
+    if (err) {
+      status[0] = 1;
+      status[1] = err;
+    } else {
+      PetscCall(PetscSNPrintf(path, sizeof(path), "%s/diagnostics.csv", io->dir));
+      io->csv = fopen(path, "w");
+      if (!io->csv) {
+        status[0] = 2;
+        status[1] = errno;
+      } else if (fprintf(io->csv, "time,dt,step,ekin,epot,vmax,rhomin,rhomax,nparticles\n") < 0 || fflush(io->csv) != 0) {
+        status[0] = 2;
+        status[1] = errno;
+      }
+    }
+  }
+  PetscCallMPI(MPI_Bcast(status, 2, MPI_INT, 0, io->comm));
+  PetscCheck(status[0] != 1, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot create output directory %s: %s", io->dir, strerror(status[1]));
+  PetscCheck(status[0] != 2, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s/diagnostics.csv in output directory %s: %s", io->dir, io->dir, strerror(status[1]));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOView(SphIO io, PetscViewer viewer)
+{
+  PetscBool iascii;
+
+  PetscFunctionBeginUser;
+  if (!viewer) viewer = PETSC_VIEWER_STDOUT_(io->comm);
+  PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &iascii));
+  if (!iascii) PetscFunctionReturn(0);
+  PetscCall(PetscViewerASCIIPrintf(viewer, "Output:\n"));
+  PetscCall(PetscViewerASCIIPushTab(viewer));
+  if (io->none) {
+    PetscCall(PetscViewerASCIIPrintf(viewer, "none (-out_none)\n"));
+  } else {
+    PetscCall(PetscViewerASCIIPrintf(viewer, "directory: %s\n", io->dir));
+    if (io->interval > 0) PetscCall(PetscViewerASCIIPrintf(viewer, "interval: %g s\n", (double)io->interval));
+    else PetscCall(PetscViewerASCIIPrintf(viewer, "interval: 0 (first state and forced writes only)\n"));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "files: particles_NNNNN.h5 (parallel HDF5), sphdem.xmf (XDMF 3), diagnostics.csv\n"));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "written so far: %" PetscInt_FMT "\n", io->nout));
+  }
+  PetscCall(PetscViewerASCIIPopTab(viewer));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOOutputDue(SphIO io, PetscReal t, PetscBool *due)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(due, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "Null pointer argument due");
+  if (io->none) *due = PETSC_FALSE;
+  else if (io->nout == 0) *due = PETSC_TRUE; /* the first state is always written */
+  else *due = (io->interval > 0 && t >= io->next - 1e-9 * io->interval) ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+/* Write one dataset of ncol columns (ncol = 1: rank-1 dataset) collectively; this rank's block is
+   rows [off, off+n). A rank with no rows selects nothing but still takes part in the collective. */
+static PetscErrorCode WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname)
+{
+  const int rnk      = ncol > 1 ? 2 : 1;
+  hsize_t   fdims[2] = {nglobal, ncol}, mdims[2] = {n, ncol}, start[2] = {off, 0};
+  hid_t     fspace, mspace, dset;
+  double    dummy = 0; /* HDF5 rejects a NULL buffer even for an empty selection in some versions */
+
+  PetscFunctionBeginUser;
+  SphH5Call(fspace = H5Screate_simple(rnk, fdims, NULL), fname);
+  SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
+  if (n > 0) {
+    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
+  } else {
+    SphH5Call(H5Sselect_none(fspace), fname);
+    SphH5Call(H5Sselect_none(mspace), fname);
+    buf = &dummy;
+  }
+  SphH5Call(dset = H5Dcreate2(fid, name, ftype, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), fname);
+  /* an empty dataset has no storage address and a collective write to it fails; every rank knows
+     nglobal, so all skip together */
+  if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, buf), fname);
+  SphH5Call(H5Dclose(dset), fname);
+  SphH5Call(H5Sclose(mspace), fname);
+  SphH5Call(H5Sclose(fspace), fname);
+  PetscFunctionReturn(0);
+}
+
+/* Root-group scalar attribute; every rank writes the same value (HDF5 metadata is collective). */
+static PetscErrorCode WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid_t mtype, const void *val, const char *fname)
+{
+  hid_t space, attr;
+
+  PetscFunctionBeginUser;
+  SphH5Call(space = H5Screate(H5S_SCALAR), fname);
+  SphH5Call(attr = H5Acreate2(fid, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT), fname);
+  SphH5Call(H5Awrite(attr, mtype, val), fname);
+  SphH5Call(H5Aclose(attr), fname);
+  SphH5Call(H5Sclose(space), fname);
+  PetscFunctionReturn(0);
+}
+
+static void XdmfItem(FILE *fp, const char *file, const char *dset, PetscInt64 n, int ncol, const char *ntype, int prec)
+{
+  if (ncol > 1) fprintf(fp, "          <DataItem Dimensions=\"%" PetscInt64_FMT " %d\" NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">%s:/%s</DataItem>\n", n, ncol, ntype, prec, file, dset);
+  else fprintf(fp, "          <DataItem Dimensions=\"%" PetscInt64_FMT "\" NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">%s:/%s</DataItem>\n", n, ntype, prec, file, dset);
+}
+
+static void XdmfAttribute(FILE *fp, const SphIOEntry *e, const char *name, const char *atype, int ncol, const char *ntype, int prec)
+{
+  fprintf(fp, "        <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n", name, atype);
+  XdmfItem(fp, e->file, name, e->n, ncol, ntype, prec);
+  fprintf(fp, "        </Attribute>\n");
+}
+
+/* Rewrite D/sphdem.xmf from the list of written steps (rank 0). Written to a temporary name and
+   renamed, so a reader (or a crash) never sees a half-written index. Returns 0 or an errno. */
+static int WriteXdmf(SphIO io)
+{
+  char  path[PETSC_MAX_PATH_LEN], tmp[PETSC_MAX_PATH_LEN];
+  FILE *fp;
+  int   bad;
+
+  if (snprintf(path, sizeof(path), "%s/sphdem.xmf", io->dir) >= (int)sizeof(path)) return ENAMETOOLONG;
+  if (snprintf(tmp, sizeof(tmp), "%s/sphdem.xmf.tmp", io->dir) >= (int)sizeof(tmp)) return ENAMETOOLONG;
+  if (!(fp = fopen(tmp, "w"))) return errno;
+  fprintf(fp, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n  <Domain>\n");
+  fprintf(fp, "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+  for (PetscInt k = 0; k < io->nout; k++) {
+    const SphIOEntry *e = &io->out[k];
+
+    fprintf(fp, "      <Grid Name=\"step_%05" PetscInt_FMT "\" GridType=\"Uniform\">\n", k);
+    fprintf(fp, "        <Time Value=\"%.17g\"/>\n", (double)e->time);
+    fprintf(fp, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%" PetscInt64_FMT "\" NodesPerElement=\"1\"/>\n", e->n);
+    fprintf(fp, "        <Geometry GeometryType=\"XYZ\">\n");
+    XdmfItem(fp, e->file, "position", e->n, 3, "Float", 8);
+    fprintf(fp, "        </Geometry>\n");
+    XdmfAttribute(fp, e, "velocity", "Vector", 3, "Float", 8);
+    XdmfAttribute(fp, e, "density", "Scalar", 1, "Float", 8);
+    XdmfAttribute(fp, e, "pressure", "Scalar", 1, "Float", 8);
+    XdmfAttribute(fp, e, "mass", "Scalar", 1, "Float", 8);
+    XdmfAttribute(fp, e, "kind", "Scalar", 1, "Int", 4);
+    XdmfAttribute(fp, e, "rank", "Scalar", 1, "Int", 4);
+    XdmfAttribute(fp, e, "id", "Scalar", 1, "Int", 8);
+    fprintf(fp, "      </Grid>\n");
+  }
+  fprintf(fp, "    </Grid>\n  </Domain>\n</Xdmf>\n");
+  bad = ferror(fp);
+  if (fclose(fp) != 0 || bad) {
+    int err = bad ? EIO : errno;
+
+    remove(tmp);
+    return err;
+  }
+  if (rename(tmp, path) != 0) return errno;
+  return 0;
+}
+
+PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const SphFields *f)
+{
+  char        fname[PETSC_MAX_PATH_LEN];
+  SphIOEntry *e;
+  PetscInt64  nloc, off = 0, nglob;
+  hid_t       fapl, fid, dxpl;
+  int         xerr;
+
+  PetscFunctionBeginUser;
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "Null pointer argument f");
+  if (io->none) PetscFunctionReturn(0);
+  PetscCheck(io->setup, io->comm, PETSC_ERR_ORDER, "Call SphIOSetUp() before SphIOWriteParticles()");
+  PetscCheck(f->n >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Negative particle count %" PetscInt_FMT, f->n);
+  PetscCheck(f->n == 0 || (f->x && f->v && f->rho && f->p && f->m && f->kind && f->id), PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "SphFields is missing a field written to HDF5");
+  PetscCall(PetscLogEventBegin(SPH_Output, 0, 0, 0, 0));
+
+  nloc = f->n;
+  PetscCallMPI(MPI_Exscan(&nloc, &off, 1, MPIU_INT64, MPI_SUM, io->comm));
+  if (io->rank == 0) off = 0; /* MPI_Exscan leaves rank 0's result undefined */
+  PetscCallMPI(MPI_Allreduce(&nloc, &nglob, 1, MPIU_INT64, MPI_SUM, io->comm));
+
+  if (io->nout == io->maxout) { /* grow the step list geometrically */
+    SphIOEntry *grown;
+
+    io->maxout = io->maxout ? 2 * io->maxout : 64;
+    PetscCall(PetscMalloc1(io->maxout, &grown));
+    if (io->nout) PetscCall(PetscArraycpy(grown, io->out, io->nout));
+    PetscCall(PetscFree(io->out));
+    io->out = grown;
+  }
+  e       = &io->out[io->nout];
+  e->time = t;
+  e->n    = nglob;
+  PetscCall(PetscSNPrintf(e->file, sizeof(e->file), "particles_%05" PetscInt_FMT ".h5", io->nout));
+  PetscCall(PetscSNPrintf(fname, sizeof(fname), "%s/%s", io->dir, e->file));
+
+  if (f->n > io->ibuf_size) {
+    PetscCall(PetscFree(io->ibuf));
+    PetscCall(PetscMalloc1(f->n, &io->ibuf));
+    io->ibuf_size = f->n;
+  }
+
+  SphH5Call(fapl = H5Pcreate(H5P_FILE_ACCESS), fname);
+  SphH5Call(H5Pset_fapl_mpio(fapl, io->comm, MPI_INFO_NULL), fname);
+  SphH5Call(H5Pset_coll_metadata_write(fapl, 1), fname);
+  SphH5Call(fid = H5Fcreate(fname, H5F_ACC_TRUNC, H5P_DEFAULT, fapl), fname);
+  SphH5Call(H5Pclose(fapl), fname);
+  SphH5Call(dxpl = H5Pcreate(H5P_DATASET_XFER), fname);
+  SphH5Call(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), fname);
+
+  {
+    const hsize_t N = (hsize_t)nglob, o = (hsize_t)off, n = (hsize_t)f->n;
+    const hid_t   F64 = H5T_IEEE_F64LE, D = H5T_NATIVE_DOUBLE;
+    const int64_t step64 = step;
+    const double  time64 = t;
+
+    PetscCall(WriteDataset(fid, dxpl, "position", F64, D, 3, N, o, n, f->x, fname));
+    PetscCall(WriteDataset(fid, dxpl, "velocity", F64, D, 3, N, o, n, f->v, fname));
+    PetscCall(WriteDataset(fid, dxpl, "density", F64, D, 1, N, o, n, f->rho, fname));
+    PetscCall(WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, f->p, fname));
+    PetscCall(WriteDataset(fid, dxpl, "mass", F64, D, 1, N, o, n, f->m, fname));
+    /* int32 copies keep the file layout independent of PetscInt's width and let HDF5 stay
+       collective (a type conversion would make it fall back to independent I/O) */
+    for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->kind[i];
+    PetscCall(WriteDataset(fid, dxpl, "kind", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    PetscCall(WriteDataset(fid, dxpl, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, N, o, n, f->id, fname));
+    if (f->rank) for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->rank[i];
+    else for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)io->rank;
+    PetscCall(WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    PetscCall(WriteAttribute(fid, "time", F64, D, &time64, fname));
+    PetscCall(WriteAttribute(fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step64, fname));
+  }
+  SphH5Call(H5Pclose(dxpl), fname);
+  SphH5Call(H5Fclose(fid), fname);
+  io->nout++;
+
+  /* the HDF5 file is complete on disk (H5Fclose is collective) before the index points at it */
+  xerr = 0;
+  if (io->rank == 0) xerr = WriteXdmf(io);
+  PetscCallMPI(MPI_Bcast(&xerr, 1, MPI_INT, 0, io->comm));
+  PetscCheck(!xerr, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot write %s/sphdem.xmf: %s", io->dir, strerror(xerr));
+
+  if (io->interval > 0) io->next = (PetscFloorReal(t / io->interval + 1e-9) + 1) * io->interval;
+  else io->next = PETSC_MAX_REAL;
+  PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOWriteDiagnostics(SphIO io, const SphDiagnostics *d)
+{
+  int bad = 0;
+
+  PetscFunctionBeginUser;
+  PetscCheck(d, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "Null pointer argument d");
+  if (io->none || io->rank != 0) PetscFunctionReturn(0);
+  PetscCheck(io->csv, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Call SphIOSetUp() before SphIOWriteDiagnostics()");
+  PetscCall(PetscLogEventBegin(SPH_Output, 0, 0, 0, 0));
+  if (fprintf(io->csv, "%.10e,%.10e,%" PetscInt_FMT ",%.10e,%.10e,%.10e,%.10e,%.10e,%" PetscInt_FMT "\n", (double)d->time, (double)d->dt, d->step, (double)d->ekin, (double)d->epot, (double)d->vmax, (double)d->rhomin, (double)d->rhomax, d->nparticles) < 0) bad = 1;
+  /* flushed every row so that a run that dies still leaves its history */
+  if (fflush(io->csv) != 0) bad = 1;
+  PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot write %s/diagnostics.csv: %s", io->dir, strerror(errno));
+  PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOGetDirectory(SphIO io, const char **dir)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(dir, PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "Null pointer argument dir");
+  *dir = io->dir;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIODestroy(SphIO *io)
+{
+  int  err = 0, cerr = 0;
+  char dir[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  if (!io || !*io) PetscFunctionReturn(0);
+  if ((*io)->csv && fclose((*io)->csv) != 0) {
+    cerr = 1;
+    err  = errno;
+  }
+  PetscCall(PetscStrncpy(dir, (*io)->dir, sizeof(dir)));
+  PetscCall(PetscFree((*io)->out));
+  PetscCall(PetscFree((*io)->ibuf));
+  PetscCall(PetscFree(*io));
+  /* reported after freeing so that a full disk does not also leak */
+  PetscCheck(!cerr, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot close %s/diagnostics.csv: %s", dir, strerror(err));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,182 @@
+#include <sphdem/particles.h>
+
+const char *const SphKindNames[] = {"fluid", "fixed", "moving"};
+
+/* Spare slots DMSwarm keeps beyond the local size: small, because in 3.18 every point removal
+   zeroes the whole spare buffer. */
+#define SPH_SWARM_BUFFER 64
+
+typedef struct {
+  const char   *name;
+  PetscInt      bs;
+  PetscDataType type;
+} SphFieldSpec;
+
+static const SphFieldSpec sph_fields[] = {
+  {SPH_FIELD_POSITION, 3, PETSC_REAL},
+  {SPH_FIELD_VELOCITY, 3, PETSC_REAL},
+  {SPH_FIELD_DENSITY,  1, PETSC_REAL},
+  {SPH_FIELD_PRESSURE, 1, PETSC_REAL},
+  {SPH_FIELD_MASS,     1, PETSC_REAL},
+  {SPH_FIELD_KIND,     1, PETSC_INT },
+  {SPH_FIELD_VELPRE,   3, PETSC_REAL},
+  {SPH_FIELD_RHOPRE,   1, PETSC_REAL},
+};
+#define SPH_NFIELDS ((PetscInt)(sizeof(sph_fields) / sizeof(sph_fields[0])))
+
+PetscErrorCode SphParticlesCreate(MPI_Comm comm, SphParticles *ps)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(ps, sizeof(*ps)));
+  ps->comm = comm;
+  PetscCallMPI(MPI_Comm_rank(comm, &ps->rank));
+  PetscCallMPI(MPI_Comm_size(comm, &ps->size));
+  PetscCall(DMCreate(comm, &ps->sw));
+  PetscCall(PetscObjectSetName((PetscObject)ps->sw, "particles"));
+  PetscCall(DMSetType(ps->sw, DMSWARM));
+  PetscCall(DMSetDimension(ps->sw, 3));
+  PetscCall(DMSwarmSetType(ps->sw, DMSWARM_BASIC));
+  PetscCall(DMSwarmInitializeFieldRegister(ps->sw));
+  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(DMSwarmRegisterPetscDatatypeField(ps->sw, sph_fields[f].name, sph_fields[f].bs, sph_fields[f].type));
+  PetscCall(DMSwarmFinalizeFieldRegister(ps->sw));
+  PetscCall(DMSwarmSetLocalSizes(ps->sw, 0, SPH_SWARM_BUFFER));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesDestroy(SphParticles *ps)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMDestroy(&ps->sw));
+  PetscCall(PetscFree(ps->perm_buf));
+  ps->perm_buf_size = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesGetLocalSize(SphParticles *ps, PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(ps->sw, n));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesGetGlobalSize(SphParticles *ps, PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetSize(ps->sw, n));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesSetLocalSize(SphParticles *ps, PetscInt n)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(!ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Restore the particle fields before resizing");
+  PetscCall(DMSwarmSetLocalSizes(ps->sw, n, SPH_SWARM_BUFFER));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesGetFields(SphParticles *ps, SphFields *f)
+{
+  DM            sw = ps->sw;
+  PetscDataType t;
+  PetscInt      bs;
+
+  PetscFunctionBeginUser;
+  PetscCheck(!ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Particle fields are already checked out");
+  PetscCall(DMSwarmGetLocalSize(sw, &f->n));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_POSITION, NULL, NULL, (void **)&f->x));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_VELOCITY, NULL, NULL, (void **)&f->v));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_DENSITY, NULL, NULL, (void **)&f->rho));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
+  PetscCall(DMSwarmGetField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
+  PetscCall(DMSwarmGetField(sw, DMSwarmField_pid, &bs, &t, (void **)&f->id));
+  PetscCheck(t == PETSC_INT64 && bs == 1, PETSC_COMM_SELF, PETSC_ERR_LIB, "DMSwarm_pid is not a PetscInt64 field in this PETSc");
+  PetscCall(DMSwarmGetField(sw, DMSwarmField_rank, &bs, &t, (void **)&f->rank));
+  PetscCheck(t == PETSC_INT && bs == 1, PETSC_COMM_SELF, PETSC_ERR_LIB, "DMSwarm_rank is not a PetscInt field in this PETSc");
+  ps->fields_out = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesRestoreFields(SphParticles *ps, SphFields *f)
+{
+  DM sw = ps->sw;
+
+  PetscFunctionBeginUser;
+  PetscCheck(ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Particle fields are not checked out");
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_POSITION, NULL, NULL, (void **)&f->x));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_VELOCITY, NULL, NULL, (void **)&f->v));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_DENSITY, NULL, NULL, (void **)&f->rho));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
+  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
+  PetscCall(DMSwarmRestoreField(sw, DMSwarmField_pid, NULL, NULL, (void **)&f->id));
+  PetscCall(DMSwarmRestoreField(sw, DMSwarmField_rank, NULL, NULL, (void **)&f->rank));
+  PetscCall(PetscMemzero(f, sizeof(*f)));
+  ps->fields_out = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PermuteField(SphParticles *ps, const char *name, PetscInt n, const PetscInt perm[])
+{
+  PetscInt      bs;
+  PetscDataType t;
+  size_t        sz, rec;
+  char         *data, *tmp;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetField(ps->sw, name, &bs, &t, (void **)&data));
+  PetscCall(PetscDataTypeGetSize(t, &sz));
+  rec = sz * (size_t)bs;
+  if (ps->perm_buf_size < rec * (size_t)n) {
+    PetscCall(PetscFree(ps->perm_buf));
+    ps->perm_buf_size = rec * (size_t)n;
+    PetscCall(PetscMalloc(ps->perm_buf_size, &ps->perm_buf));
+  }
+  tmp = (char *)ps->perm_buf;
+  PetscCall(PetscMemcpy(tmp, data, rec * (size_t)n));
+  for (PetscInt i = 0; i < n; i++) PetscCall(PetscMemcpy(data + rec * (size_t)i, tmp + rec * (size_t)perm[i], rec));
+  PetscCall(DMSwarmRestoreField(ps->sw, name, &bs, &t, (void **)&data));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesPermute(SphParticles *ps, const PetscInt perm[])
+{
+  PetscInt n;
+
+  PetscFunctionBeginUser;
+  PetscCheck(!ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Restore the particle fields before reordering");
+  PetscCall(DMSwarmGetLocalSize(ps->sw, &n));
+  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(PermuteField(ps, sph_fields[f].name, n, perm));
+  PetscCall(PermuteField(ps, DMSwarmField_pid, n, perm));
+  /* the rank field is the same for every owned particle: nothing to move */
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphParticlesMigrate(SphParticles *ps, const PetscInt dest[])
+{
+  PetscInt n, nremove = 0, *rank, *rm;
+
+  PetscFunctionBeginUser;
+  PetscCheck(!ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Restore the particle fields before migrating");
+  PetscCall(DMSwarmGetLocalSize(ps->sw, &n));
+  PetscCall(DMSwarmGetField(ps->sw, DMSwarmField_rank, NULL, NULL, (void **)&rank));
+  for (PetscInt i = 0; i < n; i++) {
+    rank[i] = dest[i];
+    if (dest[i] < 0) nremove++;
+  }
+  PetscCall(DMSwarmRestoreField(ps->sw, DMSwarmField_rank, NULL, NULL, (void **)&rank));
+  if (nremove) {
+    /* Remove from the highest index down: each removal moves the last (kept) point into the slot. */
+    PetscCall(PetscMalloc1(nremove, &rm));
+    nremove = 0;
+    for (PetscInt i = 0; i < n; i++) if (dest[i] < 0) rm[nremove++] = i;
+    for (PetscInt r = nremove - 1; r >= 0; r--) PetscCall(DMSwarmRemovePointAtIndex(ps->sw, rm[r]));
+    PetscCall(PetscFree(rm));
+  }
+  PetscCall(DMSwarmMigrate(ps->sw, PETSC_TRUE));
+  PetscFunctionReturn(0);
+}

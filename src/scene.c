@@ -1,0 +1,256 @@
+#include <sphdem/scene.h>
+
+static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm comm, const char *name, const char *help, PetscReal *boxes, PetscInt *nbox)
+{
+  PetscInt  n = 6 * SPH_MAX_BOXES;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  *nbox = 0;
+  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", boxes, &n, &set));
+  if (!set) PetscFunctionReturn(0);
+  PetscCheck(n > 0 && n % 6 == 0, comm, PETSC_ERR_ARG_SIZ, "%s expects 6 numbers per box (x0,y0,z0,x1,y1,z1 in m), got %" PetscInt_FMT " numbers (at most %d boxes)", name, n, SPH_MAX_BOXES);
+  *nbox = n / 6;
+  for (PetscInt b = 0; b < *nbox; b++)
+    for (int d = 0; d < 3; d++)
+      PetscCheck(boxes[6 * b + d] < boxes[6 * b + 3 + d], comm, PETSC_ERR_ARG_OUTOFRANGE, "%s: box %" PetscInt_FMT " has lower corner %g >= upper corner %g in direction %c", name, b, (double)boxes[6 * b + d], (double)boxes[6 * b + 3 + d], "xyz"[d]);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadVec3(PetscOptionItems *PetscOptionsObject, MPI_Comm comm, const char *name, const char *help, PetscReal v[3], PetscBool *set)
+{
+  PetscInt n = 3;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", v, &n, set));
+  PetscCheck(!*set || n == 3, comm, PETSC_ERR_ARG_SIZ, "%s expects 3 numbers (x,y,z), got %" PetscInt_FMT, name, n);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
+{
+  PetscBool set, lo_set, hi_set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(sc, sizeof(*sc)));
+  sc->dp     = 0.01;
+  sc->layers = 2;
+  sc->g[2]   = -9.81;
+  PetscOptionsBegin(comm, NULL, "Scene options", NULL);
+  PetscCall(PetscOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
+  PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_size", "Open-top box tank, inner size Lx,Ly,Lz [m] (no tank if not given)", sc->tank_size, &sc->has_tank));
+  PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_origin", "Inner lower corner of the tank [m] (default 0,0,0)", sc->tank_origin, &set));
+  PetscCheck(!set || sc->has_tank, comm, PETSC_ERR_ARG_WRONG, "-tank_origin given without -tank_size");
+  PetscCall(PetscOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-]", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
+  PetscCall(ReadBoxes(PetscOptionsObject, comm, "-fluid_boxes", "Water blocks at rest: x0,y0,z0,x1,y1,z1 per block [m]", sc->fluid, &sc->nfluid));
+  PetscCall(ReadBoxes(PetscOptionsObject, comm, "-obstacle_boxes", "Fixed solid boxes made of boundary particles: x0,y0,z0,x1,y1,z1 per box [m]", sc->obstacle, &sc->nobstacle));
+  PetscCall(ReadVec3(PetscOptionsObject, comm, "-gravity", "Gravity gx,gy,gz [m/s^2] (default 0,0,-9.81)", sc->g, &set));
+  PetscCall(ReadVec3(PetscOptionsObject, comm, "-domain_lo", "Lower corner of the domain box [m]; particles leaving it are removed (default: everything plus a margin of 2h)", sc->domain_lo, &lo_set));
+  PetscCall(ReadVec3(PetscOptionsObject, comm, "-domain_hi", "Upper corner of the domain box [m] (default: everything plus 2h, and half the height above for splashes)", sc->domain_hi, &hi_set));
+  PetscOptionsEnd();
+  PetscCheck(sc->dp > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-dp must be positive [m], got %g", (double)sc->dp);
+  PetscCheck(sc->layers >= 1 && sc->layers <= 8, comm, PETSC_ERR_ARG_OUTOFRANGE, "-boundary_layers must be in [1, 8], got %" PetscInt_FMT, sc->layers);
+  PetscCheck(sc->g[2] <= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-gravity: z is up, so gz must be <= 0 (got %g)", (double)sc->g[2]);
+  PetscCheck(lo_set == hi_set, comm, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
+  if (sc->has_tank)
+    for (int d = 0; d < 3; d++) PetscCheck(sc->tank_size[d] >= 2 * sc->dp, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size must be at least 2 dp in every direction, got %g in %c", (double)sc->tank_size[d], "xyz"[d]);
+  PetscCheck(sc->nfluid > 0 || sc->has_tank || sc->nobstacle > 0, comm, PETSC_ERR_ARG_WRONG, "The scene is empty: give -fluid_boxes, -tank_size or -obstacle_boxes (see -help, or an options file in examples/)");
+  for (PetscInt b = 0; b < sc->nfluid; b++) {
+    const PetscReal *B = &sc->fluid[6 * b];
+    sc->depth = PetscMax(sc->depth, B[5] - B[2]);
+    if (sc->has_tank)
+      for (int d = 0; d < 3; d++)
+        PetscCheck(B[d] >= sc->tank_origin[d] - 1e-12 && B[3 + d] <= sc->tank_origin[d] + sc->tank_size[d] + 1e-12, comm, PETSC_ERR_ARG_OUTOFRANGE, "-fluid_boxes: box %" PetscInt_FMT " reaches outside the tank's inner box in %c", b, "xyz"[d]);
+  }
+  if (lo_set) {
+    for (int d = 0; d < 3; d++) PetscCheck(sc->domain_lo[d] < sc->domain_hi[d], comm, PETSC_ERR_ARG_OUTOFRANGE, "-domain_lo must be below -domain_hi in %c", "xyz"[d]);
+  } else {
+    for (int d = 0; d < 3; d++) { sc->domain_lo[d] = PETSC_MAX_REAL; sc->domain_hi[d] = -PETSC_MAX_REAL; }
+  }
+  for (int d = 0; d < 3; d++) sc->anchor[d] = sc->has_tank ? sc->tank_origin[d] : (sc->nfluid ? sc->fluid[d] : sc->obstacle[d]);
+  PetscFunctionReturn(0);
+}
+
+/* Lattice index range [*i0, *i1] of the points anchor + (i + 1/2) dp in [x0, x1). */
+static void LatticeRange(PetscReal a, PetscReal dp, PetscReal x0, PetscReal x1, PetscInt *i0, PetscInt *i1)
+{
+  *i0 = (PetscInt)PetscCeilReal((x0 - a) / dp - 0.5 - 1e-9);
+  *i1 = (PetscInt)PetscCeilReal((x1 - a) / dp - 0.5 - 1e-9) - 1;
+}
+
+typedef struct {
+  PetscInt lo[3], hi[3];
+} IBox;
+
+static IBox BoxLattice(const SphScene *sc, const PetscReal *B)
+{
+  IBox b;
+  for (int d = 0; d < 3; d++) LatticeRange(sc->anchor[d], sc->dp, B[d], B[3 + d], &b.lo[d], &b.hi[d]);
+  return b;
+}
+
+static PetscBool InIBox(const IBox *b, const PetscInt i[3])
+{
+  for (int d = 0; d < 3; d++) if (i[d] < b->lo[d] || i[d] > b->hi[d]) return PETSC_FALSE;
+  return PETSC_TRUE;
+}
+
+/* Outer lattice box of the tank walls, and its inner (water) box. */
+static void TankLattice(const SphScene *sc, IBox *outer, IBox *inner)
+{
+  PetscReal B[6];
+  for (int d = 0; d < 3; d++) { B[d] = sc->tank_origin[d]; B[3 + d] = sc->tank_origin[d] + sc->tank_size[d]; }
+  *inner = BoxLattice(sc, B);
+  *outer = *inner;
+  for (int d = 0; d < 3; d++) { outer->lo[d] -= sc->layers; outer->hi[d] += (d < 2 ? sc->layers : 0); }
+}
+
+static PetscBool IsTankWall(const SphScene *sc, const IBox *outer, const IBox *inner, const PetscInt i[3])
+{
+  if (!sc->has_tank) return PETSC_FALSE;
+  return (PetscBool)(InIBox(outer, i) && !InIBox(inner, i) && i[2] <= inner->hi[2]);
+}
+
+PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
+{
+  PetscReal lo[3], hi[3];
+  IBox      outer, inner;
+
+  PetscFunctionBeginUser;
+  if (sc->domain_lo[0] < sc->domain_hi[0]) PetscFunctionReturn(0); /* given by the user */
+  for (int d = 0; d < 3; d++) { lo[d] = PETSC_MAX_REAL; hi[d] = -PETSC_MAX_REAL; }
+  if (sc->has_tank) {
+    TankLattice(sc, &outer, &inner);
+    for (int d = 0; d < 3; d++) {
+      lo[d] = PetscMin(lo[d], sc->anchor[d] + (outer.lo[d] + 0.5) * sc->dp - 0.5 * sc->dp);
+      hi[d] = PetscMax(hi[d], PetscMax(sc->tank_origin[d] + sc->tank_size[d], sc->anchor[d] + (outer.hi[d] + 1.0) * sc->dp));
+    }
+  }
+  for (PetscInt b = 0; b < sc->nfluid + sc->nobstacle; b++) {
+    const PetscReal *B = b < sc->nfluid ? &sc->fluid[6 * b] : &sc->obstacle[6 * (b - sc->nfluid)];
+    for (int d = 0; d < 3; d++) { lo[d] = PetscMin(lo[d], B[d]); hi[d] = PetscMax(hi[d], B[3 + d]); }
+  }
+  for (int d = 0; d < 3; d++) {
+    sc->domain_lo[d] = lo[d] - support;
+    sc->domain_hi[d] = hi[d] + support;
+  }
+  /* room above for splashes: half the height of everything */
+  sc->domain_hi[2] += 0.5 * (hi[2] - lo[2]);
+  PetscFunctionReturn(0);
+}
+
+/* Depth below the free surface for the hydrostatic start: the highest top of the fluid blocks whose
+   footprint (widened by `widen` for wall particles beside the water) contains the point. */
+static PetscReal Depth(const SphScene *sc, const PetscReal x[3], PetscReal widen)
+{
+  PetscReal top = -PETSC_MAX_REAL;
+  for (PetscInt b = 0; b < sc->nfluid; b++) {
+    const PetscReal *B = &sc->fluid[6 * b];
+    if (x[0] >= B[0] - widen && x[0] < B[3] + widen && x[1] >= B[1] - widen && x[1] < B[4] + widen) top = PetscMax(top, B[5]);
+  }
+  return top == -PETSC_MAX_REAL ? 0.0 : top - x[2];
+}
+
+typedef struct {
+  SphParticles *ps;
+  SphFields     f;
+  PetscInt      nlocal, cap;
+  PetscInt64    id;   /* canonical id of the next accepted point */
+} Emitter;
+
+static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscInt i[3], SphKind kind)
+{
+  PetscReal x[3];
+
+  PetscFunctionBeginUser;
+  const PetscInt64 id = em->id++;
+  if (id % em->ps->size != em->ps->rank) PetscFunctionReturn(0);
+  if (em->nlocal == em->cap) {
+    PetscInt n = em->cap ? 2 * em->cap : 4096;
+    if (em->cap) PetscCall(SphParticlesRestoreFields(em->ps, &em->f));
+    PetscCall(SphParticlesSetLocalSize(em->ps, n));
+    PetscCall(SphParticlesGetFields(em->ps, &em->f));
+    em->cap = n;
+  }
+  for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
+  const PetscInt k = em->nlocal++;
+  const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
+  for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; em->f.vpre[3 * k + d] = 0; }
+  em->f.rho[k]    = SphFluidHydrostaticDensity(fl, depth);
+  em->f.rhopre[k] = em->f.rho[k];
+  em->f.p[k]      = SphFluidPressure(fl, em->f.rho[k]);
+  em->f.m[k]      = fl->rho0 * sc->dp * sc->dp * sc->dp;
+  em->f.kind[k]   = kind;
+  em->f.id[k]     = id;
+  em->f.rank[k]   = em->ps->rank;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, SphParticles *ps)
+{
+  Emitter  em;
+  IBox     outer = {{0}, {0}}, inner = {{0}, {0}}, obs[SPH_MAX_BOXES], flu[SPH_MAX_BOXES];
+  PetscInt i[3];
+  PetscInt64 n0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&em, sizeof(em)));
+  em.ps = ps;
+  PetscCall(SphParticlesSetLocalSize(ps, 0));
+  for (PetscInt b = 0; b < sc->nobstacle; b++) obs[b] = BoxLattice(sc, &sc->obstacle[6 * b]);
+  for (PetscInt b = 0; b < sc->nfluid; b++) flu[b] = BoxLattice(sc, &sc->fluid[6 * b]);
+  /* tank walls */
+  if (sc->has_tank) {
+    TankLattice(sc, &outer, &inner);
+    for (i[2] = outer.lo[2]; i[2] <= inner.hi[2]; i[2]++)
+      for (i[1] = outer.lo[1]; i[1] <= outer.hi[1]; i[1]++)
+        for (i[0] = outer.lo[0]; i[0] <= outer.hi[0]; i[0]++)
+          if (IsTankWall(sc, &outer, &inner, i)) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FIXED));
+  }
+  sc->nwall_particles = (PetscInt)em.id;
+  /* obstacles: the outer `layers` lattice layers of each box */
+  n0 = em.id;
+  for (PetscInt b = 0; b < sc->nobstacle; b++) {
+    const IBox *o = &obs[b];
+    for (i[2] = o->lo[2]; i[2] <= o->hi[2]; i[2]++)
+      for (i[1] = o->lo[1]; i[1] <= o->hi[1]; i[1]++)
+        for (i[0] = o->lo[0]; i[0] <= o->hi[0]; i[0]++) {
+          PetscBool shell = PETSC_FALSE, dup = PETSC_FALSE;
+          for (int d = 0; d < 3; d++) if (i[d] - o->lo[d] < sc->layers || o->hi[d] - i[d] < sc->layers) shell = PETSC_TRUE;
+          if (!shell || IsTankWall(sc, &outer, &inner, i)) continue;
+          if (sc->has_tank && i[2] < inner.lo[2]) continue;
+          for (PetscInt c = 0; c < b; c++) if (InIBox(&obs[c], i)) dup = PETSC_TRUE;
+          if (!dup) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FIXED));
+        }
+  }
+  sc->nobstacle_particles = (PetscInt)(em.id - n0);
+  /* water: lattice points of the blocks outside walls, obstacles and earlier blocks */
+  n0 = em.id;
+  for (PetscInt b = 0; b < sc->nfluid; b++) {
+    const IBox *o = &flu[b];
+    for (i[2] = o->lo[2]; i[2] <= o->hi[2]; i[2]++)
+      for (i[1] = o->lo[1]; i[1] <= o->hi[1]; i[1]++)
+        for (i[0] = o->lo[0]; i[0] <= o->hi[0]; i[0]++) {
+          PetscBool skip = IsTankWall(sc, &outer, &inner, i);
+          for (PetscInt c = 0; c < sc->nobstacle && !skip; c++) if (InIBox(&obs[c], i)) skip = PETSC_TRUE;
+          for (PetscInt c = 0; c < b && !skip; c++) if (InIBox(&flu[c], i)) skip = PETSC_TRUE;
+          if (!skip) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FLUID));
+        }
+  }
+  sc->nfluid_particles = (PetscInt)(em.id - n0);
+  if (em.cap) PetscCall(SphParticlesRestoreFields(ps, &em.f));
+  PetscCall(SphParticlesSetLocalSize(ps, em.nlocal));
+  PetscCheck(em.id > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");
+  PetscCheck(em.id < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "%lld particles exceed this PETSc's 32-bit indices", (long long)em.id);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSceneView(SphScene *sc, PetscViewer v)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall and %" PetscInt_FMT " obstacle particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n", (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles, sc->layers));
+  if (sc->has_tank) PetscCall(PetscViewerASCIIPrintf(v, "  open-top tank: inner corner (%g, %g, %g) m, size %g x %g x %g m\n", (double)sc->tank_origin[0], (double)sc->tank_origin[1], (double)sc->tank_origin[2], (double)sc->tank_size[0], (double)sc->tank_size[1], (double)sc->tank_size[2]));
+  PetscCall(PetscViewerASCIIPrintf(v, "  %" PetscInt_FMT " fluid block(s), deepest %g m; %" PetscInt_FMT " obstacle(s); gravity (%g, %g, %g) m/s^2\n", sc->nfluid, (double)sc->depth, sc->nobstacle, (double)sc->g[0], (double)sc->g[1], (double)sc->g[2]));
+  PetscCall(PetscViewerASCIIPrintf(v, "  domain [%g, %g] x [%g, %g] x [%g, %g] m\n", (double)sc->domain_lo[0], (double)sc->domain_hi[0], (double)sc->domain_lo[1], (double)sc->domain_hi[1], (double)sc->domain_lo[2], (double)sc->domain_hi[2]));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,264 @@
+#include <sphdem/app.h>
+
+PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(ts, sizeof(*ts)));
+  ts->max_time  = 1.0;
+  ts->max_steps = PETSC_MAX_INT;
+  ts->cfl       = 0.2;
+  ts->monitor   = 100;
+  PetscOptionsBegin(comm, NULL, "Time stepping options", NULL);
+  PetscCall(PetscOptionsReal("-ts_max_time", "Simulated time to reach [s]", "SphTSSetFromOptions", ts->max_time, &ts->max_time, NULL));
+  PetscCall(PetscOptionsInt("-ts_max_steps", "Largest number of steps [-]", "SphTSSetFromOptions", ts->max_steps, &ts->max_steps, NULL));
+  PetscCall(PetscOptionsReal("-ts_dt", "Fixed time step [s] (default: adaptive, from -ts_cfl)", "SphTSSetFromOptions", ts->dt_fixed, &ts->dt_fixed, NULL));
+  PetscCall(PetscOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
+  PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
+  PetscOptionsEnd();
+  PetscCheck(ts->max_time > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_time must be positive [s], got %g", (double)ts->max_time);
+  PetscCheck(ts->max_steps >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_steps must be >= 0, got %" PetscInt_FMT, ts->max_steps);
+  PetscCheck(ts->dt_fixed >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt must be positive [s] (or left out for an adaptive step), got %g", (double)ts->dt_fixed);
+  PetscCheck(ts->cfl > 0 && ts->cfl <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_cfl must be in (0, 1], got %g", (double)ts->cfl);
+  PetscCheck(ts->monitor >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_monitor_interval must be >= 0, got %" PetscInt_FMT, ts->monitor);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphTSView(SphTS *ts, PetscViewer v)
+{
+  PetscFunctionBeginUser;
+  if (ts->dt_fixed > 0) PetscCall(PetscViewerASCIIPrintf(v, "Time stepping: symplectic, fixed dt = %g s, to t = %g s", (double)ts->dt_fixed, (double)ts->max_time));
+  else PetscCall(PetscViewerASCIIPrintf(v, "Time stepping: symplectic, adaptive dt with CFL %g, to t = %g s", (double)ts->cfl, (double)ts->max_time));
+  if (ts->max_steps < PETSC_MAX_INT) PetscCall(PetscViewerASCIIPrintf(v, " or %" PetscInt_FMT " steps", ts->max_steps));
+  PetscCall(PetscViewerASCIIPrintf(v, "\n"));
+  PetscFunctionReturn(0);
+}
+
+static inline SphPairSet OwnedSet(const SphFields *f)
+{
+  SphPairSet s = {f->n, f->x, f->v, f->rho, f->p, f->m, f->kind};
+  return s;
+}
+
+/* Refresh the ghosts and run the pair sweep. */
+static PetscErrorCode Rates(SphSim *sim, const SphFields *f)
+{
+  SphHalo   *h = &sim->halo;
+  SphPairSet set[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(SphHaloUpdate(h, f));
+  set[0] = OwnedSet(f);
+  set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
+  PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set));
+  PetscFunctionReturn(0);
+}
+
+/* Dynamic boundary particles (paper section 2.1): density from continuity, never below rho0, so a
+   wall never pulls water in; positions and velocities are imposed. */
+static inline PetscReal BoundaryDensity(PetscReal rho, PetscReal rho0)
+{
+  return rho < rho0 ? rho0 : rho;
+}
+
+static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
+{
+  const SphFluid  *fl = &sim->fluid;
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
+  const PetscReal  h = 0.5 * dt;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
+  for (PetscInt i = 0; i < f->n; i++) {
+    f->rhopre[i] = f->rho[i];
+    f->rho[i] += h * dr[i];
+    if (f->kind[i] == SPH_KIND_FLUID) {
+      for (int d = 0; d < 3; d++) {
+        const PetscInt k = 3 * i + d;
+        f->vpre[k] = f->v[k];
+        f->x[k] += h * (f->v[k] + xs[k]);
+        f->v[k] += h * (a[k] + g[d]);
+      }
+    } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    f->p[i] = SphFluidPressure(fl, f->rho[i]);
+  }
+  PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* Returns the largest |a| over fluid particles and the number of non-finite or non-positive states. */
+static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscReal *amax, PetscInt *nbad, PetscInt64 *badid)
+{
+  const SphFluid  *fl = &sim->fluid;
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
+  const PetscReal  h = 0.5 * dt;
+  PetscReal        a2max = 0;
+  PetscInt         bad = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
+  *badid = -1;
+  for (PetscInt i = 0; i < f->n; i++) {
+    const PetscReal e = -dr[i] / f->rho[i] * dt;
+    f->rho[i] = f->rhopre[i] * (2.0 - e) / (2.0 + e);
+    if (f->kind[i] == SPH_KIND_FLUID) {
+      PetscReal a2 = 0;
+      for (int d = 0; d < 3; d++) {
+        const PetscInt  k  = 3 * i + d;
+        const PetscReal ad = a[k] + g[d];
+        f->v[k] = f->vpre[k] + dt * ad;
+        f->x[k] += h * (f->v[k] + xs[k]);
+        a2 += ad * ad;
+      }
+      a2max = PetscMax(a2max, a2);
+      if (!(f->rho[i] > 0 && PetscIsNormalReal(f->x[3 * i] + f->x[3 * i + 1] + f->x[3 * i + 2] + 1.0) && PetscIsNormalReal(a2 + 1.0))) {
+        if (!bad) *badid = f->id[i];
+        bad++;
+      }
+    } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    f->p[i] = SphFluidPressure(fl, f->rho[i]);
+  }
+  *amax = PetscSqrtReal(a2max);
+  *nbad = bad;
+  PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Diagnostics(SphSim *sim, const SphFields *f, SphDiagnostics *dg)
+{
+  const PetscReal *g = sim->fluid.g;
+  PetscReal        s[3] = {0, 0, 0}, S[3], mx[3] = {0, -PETSC_MAX_REAL, -PETSC_MAX_REAL}, MX[3];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Diagnostics, 0, 0, 0, 0));
+  for (PetscInt i = 0; i < f->n; i++) {
+    if (f->kind[i] != SPH_KIND_FLUID) continue;
+    const PetscReal *v = &f->v[3 * i], *x = &f->x[3 * i];
+    const PetscReal  v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    s[0] += 0.5 * f->m[i] * v2;
+    s[1] -= f->m[i] * (g[0] * x[0] + g[1] * x[1] + g[2] * x[2]);
+    mx[0] = PetscMax(mx[0], v2);
+    mx[1] = PetscMax(mx[1], f->rho[i]);
+    mx[2] = PetscMax(mx[2], -f->rho[i]);
+  }
+  s[2] = (PetscReal)f->n;
+  PetscCall(MPIU_Allreduce(s, S, 3, MPIU_REAL, MPI_SUM, sim->comm));
+  PetscCall(MPIU_Allreduce(mx, MX, 3, MPIU_REAL, MPI_MAX, sim->comm));
+  dg->time       = sim->ts.t;
+  dg->dt         = sim->ts.dt;
+  dg->step       = sim->ts.step;
+  dg->ekin       = S[0];
+  dg->epot       = S[1];
+  dg->nparticles = (PetscInt)S[2];
+  dg->vmax       = PetscSqrtReal(MX[0]);
+  dg->rhomax     = MX[1];
+  dg->rhomin     = -MX[2];
+  PetscCall(PetscLogEventEnd(SPH_Diagnostics, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Monitor(SphSim *sim, const SphFields *f)
+{
+  SphTS         *ts = &sim->ts;
+  SphDiagnostics dg;
+  PetscLogDouble now, el, left = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(Diagnostics(sim, f, &dg));
+  PetscCall(SphIOWriteDiagnostics(sim->io, &dg));
+  PetscCall(PetscTime(&now));
+  el = now - ts->wall0;
+  if (ts->t > 0) left = el * (ts->max_time - ts->t) / ts->t;
+  if (ts->max_steps < PETSC_MAX_INT && ts->step > 0) left = PetscMin(left, el * (ts->max_steps - ts->step) / ts->step);
+  PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  vmax %.3f m/s  rho [%.2f, %.2f]  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax, el, left));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteOutput(SphSim *sim)
+{
+  SphFields f;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesGetFields(&sim->ps, &f));
+  PetscCall(SphIOWriteParticles(sim->io, sim->ts.t, sim->ts.step, &f));
+  PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
+{
+  SphFields  f;
+  PetscBool  due;
+  PetscReal  amax, dtloc, dtglob, last_out = -1;
+  PetscInt   nbad = 0, N;
+  PetscInt64 badid = -1;
+
+  PetscFunctionBeginUser;
+  ts->t = 0;
+  ts->step = 0;
+  PetscCall(PetscTime(&ts->wall0));
+  PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
+  if (due) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
+  while (ts->t < ts->max_time * (1 - 1e-12) && ts->step < ts->max_steps) {
+    PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
+    PetscCall(SphParticlesGetFields(&sim->ps, &f));
+    /* first evaluation, at t_n: also sets this step's dt */
+    PetscCall(Rates(sim, &f));
+    PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
+    amax = 0;
+    for (PetscInt i = 0; i < f.n; i++) {
+      if (f.kind[i] != SPH_KIND_FLUID) continue;
+      const PetscReal *a = &sim->fluid.acc[0][3 * i];
+      const PetscReal  ax = a[0] + sim->fluid.g[0], ay = a[1] + sim->fluid.g[1], az = a[2] + sim->fluid.g[2];
+      amax = PetscMax(amax, ax * ax + ay * ay + az * az);
+    }
+    dtloc = SphFluidStableDt(&sim->fluid, PetscSqrtReal(amax), sim->fluid.mumax, ts->cfl);
+    if (nbad) dtloc = -1; /* a broken state from the last step: every rank stops below */
+    PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, sim->comm));
+    PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
+    if (dtglob < 0) {
+      if (nbad) PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) with a non-finite or non-positive state, first id %lld\n", sim->rank, nbad, (long long)badid));
+      PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+      SETERRQ(sim->comm, PETSC_ERR_NOT_CONVERGED, "The state became non-finite at step %" PetscInt_FMT ", t = %g s (see the particle ids above); reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t);
+    }
+    ts->dt_stable = dtglob;
+    if (ts->dt_fixed > 0) {
+      ts->dt = ts->dt_fixed;
+      if (ts->dt > ts->dt_stable / ts->cfl) {
+        PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (acoustic, force and viscous limits at CFL 1) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), ts->step);
+      }
+      if (ts->dt > ts->dt_stable && !ts->warned_dt) {
+        PetscCall(PetscPrintf(sim->comm, "Warning: -ts_dt %g s exceeds the CFL %g step %g s at step %" PetscInt_FMT "\n", (double)ts->dt, (double)ts->cfl, (double)ts->dt_stable, ts->step));
+        ts->warned_dt = PETSC_TRUE;
+      }
+    } else ts->dt = dtglob;
+    if (ts->t + ts->dt > ts->max_time) ts->dt = PetscMax(ts->max_time - ts->t, 1e-3 * ts->dt);
+    PetscCall(Predictor(sim, &f, ts->dt));
+    PetscCall(Rates(sim, &f));
+    PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid));
+    ts->t += ts->dt;
+    ts->step++;
+    ts->particle_steps += (PetscLogDouble)f.n;
+    ts->pairs += sim->fluid.npairs; /* the two sweeps of a step have nearly the same pairs */
+    if (ts->monitor && ts->step % ts->monitor == 0) PetscCall(Monitor(sim, &f));
+    PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+    PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
+    if (due && !nbad) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
+  }
+  {
+    PetscLogDouble now, loc[2] = {ts->particle_steps, 2 * ts->pairs}, glob[2];
+    PetscCall(PetscTime(&now));
+    ts->wall_run = now - ts->wall0;
+    PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_PETSCLOGDOUBLE, MPI_SUM, sim->comm));
+    ts->particle_steps = glob[0];
+    ts->pairs          = glob[1];
+  }
+  PetscCall(SphParticlesGetGlobalSize(&sim->ps, &N));
+  if (ts->monitor && ts->step % ts->monitor) {
+    PetscCall(SphParticlesGetFields(&sim->ps, &f));
+    PetscCall(Monitor(sim, &f));
+    PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+  }
+  if (last_out != ts->t) PetscCall(WriteOutput(sim));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,37 @@
+# Output module: tests/test_io.c writes a synthetic particle set (parallel HDF5, XDMF, CSV) and
+# tests/check_io.py reads it back independently. Each write is a fixture setup for its check and is
+# itself preceded by removing its directory, so a check never passes on a previous run's files.
+function(sphdem_io_case name np)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  add_test(NAME ${name}_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${dir})
+  set_tests_properties(${name}_clean PROPERTIES FIXTURES_SETUP ${name}_clean)
+  sphdem_c_test(${name}_write test_io.c ${np} -out_dir ${dir} ${ARGN})
+  set_tests_properties(${name}_write PROPERTIES FIXTURES_REQUIRED ${name}_clean FIXTURES_SETUP ${name} TIMEOUT 120)
+  set(flags "")
+  if("-test_empty" IN_LIST ARGN)
+    set(flags --empty)
+  endif()
+  add_test(NAME ${name}_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_io.py ${dir} ${np} ${flags})
+  set_tests_properties(${name}_check PROPERTIES FIXTURES_REQUIRED ${name} TIMEOUT 60)
+endfunction()
+
+sphdem_io_case(io_np2 2)
+sphdem_io_case(io_np3 3)                 # rank 1 owns no particles
+sphdem_io_case(io_empty_np2 2 -test_empty) # no particles anywhere: zero-length datasets
+
+# -out_none writes nothing: not even the directory.
+set(io_none_dir ${CMAKE_CURRENT_BINARY_DIR}/io_none)
+add_test(NAME io_none_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${io_none_dir})
+set_tests_properties(io_none_clean PROPERTIES FIXTURES_SETUP io_none_clean)
+sphdem_c_test(io_none_write test_io.c 2 -out_dir ${io_none_dir} -out_none)
+set_tests_properties(io_none_write PROPERTIES FIXTURES_REQUIRED io_none_clean FIXTURES_SETUP io_none TIMEOUT 120)
+add_test(NAME io_none_check COMMAND ${SPHDEM_PYTHON} -c
+  "import os, sys; sys.exit('-out_none created ' + sys.argv[1] if os.path.exists(sys.argv[1]) else 0)" ${io_none_dir})
+set_tests_properties(io_none_check PROPERTIES FIXTURES_REQUIRED io_none TIMEOUT 60)
+
+# Bad options and an uncreatable directory must fail on every rank, not hang (TIMEOUT). The
+# directory lies under a regular file (this source), which fails even when the tests run as root.
+sphdem_c_test(io_bad_interval test_io.c 2 -out_dir ${CMAKE_CURRENT_BINARY_DIR}/io_bad_interval -out_interval -1)
+set_tests_properties(io_bad_interval PROPERTIES PASS_REGULAR_EXPRESSION "-out_interval must be >= 0" TIMEOUT 60)
+sphdem_c_test(io_bad_dir test_io.c 2 -out_dir ${CMAKE_CURRENT_SOURCE_DIR}/test_io.c/out)
+set_tests_properties(io_bad_dir PROPERTIES PASS_REGULAR_EXPRESSION "Cannot create output directory [^\n]*test_io.c/out" TIMEOUT 60)
