@@ -26,7 +26,7 @@ PetscErrorCode SphSimCreate(MPI_Comm comm, SphSim *sim)
 /* Mistyped or unknown options stop the run: the optimized PETSc build would ignore them silently. */
 static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
 {
-  PetscInt N;
+  PetscInt N, nleft;
   char   **names, **values;
   char     list[2048] = "";
 
@@ -36,8 +36,9 @@ static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
     PetscCall(PetscStrlcat(list, " -", sizeof(list)));
     PetscCall(PetscStrlcat(list, names[i], sizeof(list)));
   }
+  nleft = N; /* the restore zeroes N */
   PetscCall(PetscOptionsLeftRestore(NULL, &N, &names, &values));
-  PetscCheck(N == 0, comm, PETSC_ERR_ARG_WRONG, "%" PetscInt_FMT " unknown or unused option(s):%s. See sphdem -help for the options and their units", N, list);
+  PetscCheck(nleft == 0, comm, PETSC_ERR_ARG_WRONG, "%" PetscInt_FMT " unknown or unused option(s):%s. See sphdem -help for the options and their units", nleft, list);
   PetscFunctionReturn(0);
 }
 

@@ -75,8 +75,9 @@ static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGri
   PetscCall(PetscCalloc1(g->ncells, &count));
   for (PetscInt i = 0; i < n; i++) if (dom->cell[i] >= 0) count[dom->cell[i]]++;
   if (dom->decomposed) {
+    /* the partitioner wants a rank for every cell: padding cells (always empty) count as rank 0 */
     PetscCall(PetscMalloc1(g->ncells, &old));
-    PetscCall(PetscArraycpy(old, g->owner, g->ncells));
+    for (PetscInt c = 0; c < g->ncells; c++) old[c] = g->owner[c] < 0 ? 0 : g->owner[c];
   }
   PetscCall(SphPartitionCells(PETSC_COMM_WORLD, g->N, count, old, g->owner));
   /* padding cells stay nobody's: they never hold particles */
@@ -93,31 +94,11 @@ static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGri
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo, PetscInt step)
+static PetscErrorCode DomainMigrate(SphDomain *dom, SphParticles *ps, SphGrid *g, PetscInt nmove, PetscInt nout)
 {
-  PetscInt  nmove, nout, loc[2], glob[2], n;
-  SphFields f;
-  PetscBool sorted = PETSC_TRUE;
+  PetscInt loc[2] = {nmove, nout}, glob[2];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(SPH_Migrate, 0, 0, 0, 0));
-  PetscCall(DomainBin(dom, ps, g, &nmove, &nout));
-  if (!dom->decomposed || (g->size > 1 && step % part->check_interval == 0)) {
-    PetscBool repart = !dom->decomposed;
-    if (!repart) {
-      PetscCall(SphParticlesGetLocalSize(ps, &n));
-      PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, n, &dom->imbalance));
-      repart = (PetscBool)(dom->imbalance > part->imbalance_max);
-    }
-    if (repart) {
-      PetscCall(DomainRepartition(dom, ps, g, part, halo));
-      nmove = 0;
-      PetscCall(SphParticlesGetLocalSize(ps, &n));
-      for (PetscInt i = 0; i < n; i++) if (dom->work[i] >= 0 && dom->work[i] != g->rank) nmove++;
-    }
-  }
-  loc[0] = nmove;
-  loc[1] = nout;
   PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD));
   if (glob[0] + glob[1] > 0) {
     PetscCall(SphParticlesMigrate(ps, dom->work));
@@ -125,6 +106,36 @@ PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, Sph
     dom->nmigrations++;
     PetscCall(DomainBin(dom, ps, g, &nmove, &nout));
     PetscCheck(nmove == 0 && nout == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Migration left %" PetscInt_FMT " particles on the wrong rank", nmove + nout);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo, PetscInt step)
+{
+  PetscInt  nmove, nout, n;
+  SphFields f;
+  PetscBool sorted = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_Migrate, 0, 0, 0, 0));
+  PetscCall(DomainBin(dom, ps, g, &nmove, &nout));
+  if (!dom->decomposed) {
+    PetscCall(DomainRepartition(dom, ps, g, part, halo));
+    nmove = 0;
+    PetscCall(SphParticlesGetLocalSize(ps, &n));
+    for (PetscInt i = 0; i < n; i++) if (dom->work[i] >= 0 && dom->work[i] != g->rank) nmove++;
+  }
+  PetscCall(DomainMigrate(dom, ps, g, nmove, nout));
+  /* the load is measured after this step's migration, so a repartition answers the current state */
+  if (g->size > 1 && step > 0 && step % part->check_interval == 0) {
+    PetscCall(SphParticlesGetLocalSize(ps, &n));
+    PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, n, &dom->imbalance));
+    if (dom->imbalance > part->imbalance_max) {
+      PetscCall(DomainRepartition(dom, ps, g, part, halo));
+      nmove = 0;
+      for (PetscInt i = 0; i < n; i++) if (dom->work[i] != g->rank) nmove++;
+      PetscCall(DomainMigrate(dom, ps, g, nmove, 0));
+    }
   }
   PetscCall(PetscLogEventEnd(SPH_Migrate, 0, 0, 0, 0));
 

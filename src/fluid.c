@@ -80,6 +80,8 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     PetscCall(PetscFree3(fl->acc[s], fl->drho[s], fl->xsph[s]));
     fl->cap[s] = 0;
   }
+  PetscCall(PetscFree(fl->jl));
+  fl->jlcap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -126,37 +128,50 @@ typedef struct {
   PetscReal *acc, *drho, *xsph;
 } SweepOut;
 
-static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscReal *mumax, PetscInt *npairs)
+/* Pairs of particle i of set A with particles [b0, b1) of set B (j > i when both are the same cell).
+   Two passes per i: a branch-free distance filter that lists the neighbours, then the pair terms over
+   that dense list; most candidates of a 27-cell stencil are out of range, and a mispredicted branch
+   per candidate would cost more than the filter itself. */
+static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscInt *restrict jl, PetscReal *mumax, PetscInt *npairs)
 {
   const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = FL >> 3;
+  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict rb = B->rho, *restrict pb = B->p, *restrict mb = B->m;
+  const PetscInt *restrict kb = B->kind;
+  PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
   PetscReal mu_max = *mumax;
   PetscInt  np = 0;
 
   for (PetscInt i = a0; i < a1; i++) {
     const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
+    const int       fi = A->kind[i] == 0;
+    PetscInt        nh = 0;
+    for (PetscInt j = self ? i + 1 : b0; j < b1; j++) {
+      const PetscReal dx = xi - xb[3 * j], dy = yi - xb[3 * j + 1], dz = zi - xb[3 * j + 2];
+      const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+      jl[nh] = j;
+      nh += (r2 < C->support2) & (fi | (kb[j] == 0)); /* two boundary particles exchange nothing */
+    }
+    if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = A->p[i] / (rhoi * rhoi);
-    const int       fi = A->kind[i] == 0;
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;
-    for (PetscInt j = self ? i + 1 : b0; j < b1; j++) {
-      const PetscReal dx = xi - B->x[3 * j], dy = yi - B->x[3 * j + 1], dz = zi - B->x[3 * j + 2];
+    np += nh;
+    for (PetscInt h = 0; h < nh; h++) {
+      const PetscInt  j  = jl[h];
+      const PetscReal dx = xi - xb[3 * j], dy = yi - xb[3 * j + 1], dz = zi - xb[3 * j + 2];
       const PetscReal r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= C->support2) continue;
-      const int fj = B->kind[j] == 0;
-      if (!(fi | fj)) continue; /* two boundary particles: nothing to exchange */
       const PetscReal r = PetscSqrtReal(r2), F = SphKernelF(&C->k, (SphKernelType)KT, r);
-      const PetscReal du = ui - B->v[3 * j], dv = vi - B->v[3 * j + 1], dw = wi - B->v[3 * j + 2];
+      const PetscReal du = ui - vb[3 * j], dv = vi - vb[3 * j + 1], dw = wi - vb[3 * j + 2];
       const PetscReal vdr = du * dx + dv * dy + dw * dz;
-      const PetscReal rhoj = B->rho[j], mj = B->m[j];
+      const PetscReal rhoj = rb[j], mj = mb[j];
       const PetscReal mu = C->h * vdr / (r2 + C->eta2);
-      np++;
       mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
       /* pressure, eq. 5, and Monaghan's artificial viscosity */
-      PetscReal pij = Pi + B->p[j] / (rhoj * rhoj);
+      PetscReal pij = Pi + pb[j] / (rhoj * rhoj);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 / (rhoi + rhoj);
-      PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
+      const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
       PetscReal bx = mi * fx, by = mi * fy, bz = mi * fz;
       /* laminar viscosity, eq. 5 (Lo and Shao) */
@@ -165,15 +180,17 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         ax += mj * l * du; ay += mj * l * dv; az += mj * l * dw;
         bx -= mi * l * du; by -= mi * l * dv; bz -= mi * l * dw;
       }
-      oB->acc[3 * j] += bx; oB->acc[3 * j + 1] += by; oB->acc[3 * j + 2] += bz;
-      /* XSPH, eq. 7: the mean velocity of the neighbours, weighted by W */
-      if (XS) {
+      accb[3 * j] += bx; accb[3 * j + 1] += by; accb[3 * j + 2] += bz;
+      /* XSPH, eq. 7: the mean velocity of the fluid neighbours, weighted by W. Walls are left out:
+         averaging with their zero velocity would act as a wall friction far stronger than the
+         viscosity and hold the surge back near the floor. */
+      if (XS && (fi & (kb[j] == 0))) {
         const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 / (rhoi + rhoj);
         sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
-        oB->xsph[3 * j] += mi * wgt * du; oB->xsph[3 * j + 1] += mi * wgt * dv; oB->xsph[3 * j + 2] += mi * wgt * dw;
+        xsb[3 * j] += mi * wgt * du; xsb[3 * j + 1] += mi * wgt * dv; xsb[3 * j + 2] += mi * wgt * dw;
       }
       /* density diffusion between fluid particles */
-      if (DD && (fi & fj)) {
+      if (DD && (fi & (kb[j] == 0))) {
         PetscReal dab = rhoi - rhoj;
         if (DD == 2) { /* minus the hydrostatic difference rho^H_j - rho^H_i, eq. 6 inverted to 2nd order */
           const PetscReal y = -(C->gB[0] * dx + C->gB[1] * dy + C->gB[2] * dz);
@@ -183,7 +200,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         drj -= C->dd2 * dab * F * mi / rhoi;
       }
       dr += dri;
-      oB->drho[j] += drj;
+      drb[j] += drj;
     }
     oA->acc[3 * i] += ax; oA->acc[3 * i + 1] += ay; oA->acc[3 * i + 2] += az;
     oA->drho[i] += dr;
@@ -193,29 +210,41 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   *npairs += np;
 }
 
-static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscReal *mumax, PetscLogDouble *npairs)
+/* Every cell A visits itself and the forward half of its neighbours, as 5 runs of cells along x:
+   (+1,0,0), (-1..1,+1,0) and (-1..1,dy,+1) for dy = -1, 0, 1. Cells of a run that hold consecutive
+   ranges of the same set are swept as one range. Ghost cells pair only with owned cells. */
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, PetscReal *mumax, PetscLogDouble *npairs)
 {
-  PetscInt np = 0;
+  const PetscInt Nx = g->N[0], Nxy = g->N[0] * g->N[1];
+  PetscInt       np = 0;
   for (PetscInt a = 0; a < g->nactive; a++) {
     const PetscInt cA = g->active[a];
     const int      sA = a < g->nactive_owned ? 0 : 1;
     const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA];
-    if (!sA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, mumax, &np);
-    for (int s = 0; s < SPH_STENCIL_HALF; s++) {
-      const PetscInt cB = cA + g->half[s];
-      if (!g->count[cB]) continue;
-      const int sB = g->owner[cB] == g->rank ? 0 : 1;
-      if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
-      const PetscInt b0 = g->start[cB];
-      CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[sB], &out[sB], b0, b0 + g->count[cB], 0, mumax, &np);
+    const PetscInt run0[5] = {cA + 1, cA + Nx - 1, cA + Nxy - Nx - 1, cA + Nxy - 1, cA + Nxy + Nx - 1};
+    const PetscInt runlen[5] = {1, 3, 3, 3, 3};
+    if (!sA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mumax, &np);
+    for (int r = 0; r < 5; r++) {
+      PetscInt seg_set = -1, b0 = 0, b1 = 0;
+      for (PetscInt c = run0[r]; c < run0[r] + runlen[r]; c++) {
+        const PetscInt n = g->count[c];
+        if (!n) continue;
+        const int sB = g->owner[c] == g->rank ? 0 : 1;
+        if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
+        const PetscInt s0 = g->start[c];
+        if (sB == seg_set && s0 == b1) { b1 += n; continue; }
+        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mumax, &np);
+        seg_set = sB; b0 = s0; b1 = s0 + n;
+      }
+      if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mumax, &np);
     }
   }
   *npairs += (PetscLogDouble)np;
 }
 
-typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscReal *, PetscLogDouble *);
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, PetscReal *, PetscLogDouble *);
 #define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, mu, np); }
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mu, np); }
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
@@ -263,7 +292,17 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
   fl->mumax  = 0;
   fl->npairs = 0;
-  sweeps[fl->ktype][flags](&C, g, set, out, &fl->mumax, &fl->npairs);
+  {
+    /* neighbour-list scratch: the longest run of 3 cells */
+    PetscInt maxc = 1;
+    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+    if (3 * maxc > fl->jlcap) {
+      PetscCall(PetscFree(fl->jl));
+      fl->jlcap = 3 * maxc + 64;
+      PetscCall(PetscMalloc1(fl->jlcap, &fl->jl));
+    }
+  }
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, &fl->mumax, &fl->npairs);
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));

@@ -27,8 +27,8 @@ PetscErrorCode SphGridSetUp(SphGrid *g, MPI_Comm comm, const PetscReal lo[3], co
     g->cs[d] = L / g->n[d];
     g->ics[d] = 1.0 / g->cs[d];
     g->N[d]  = g->n[d] + 2;
-    PetscCheck((double)g->N[0] * g->N[1] * g->N[2] < 2.0e9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Cell grid too large for 32-bit indices");
   }
+  PetscCheck((double)g->N[0] * g->N[1] * g->N[2] < 2.0e9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Cell grid of %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT " cells too large for 32-bit indices: use a larger -dp or a smaller domain", g->n[0], g->n[1], g->n[2]);
   g->ncells = g->N[0] * g->N[1] * g->N[2];
   for (PetscInt dz = -1; dz <= 1; dz++)
     for (PetscInt dy = -1; dy <= 1; dy++)

@@ -3,13 +3,31 @@ static const char help[] = "sphdem: weakly compressible SPH for free-surface wat
 
 #include <sphdem/app.h>
 
+/* Errors read as one message per rank, naming what was wrong and where it was found, without
+   PETSc's configure banner (set -sph_error_traceback for PETSc's full traceback). */
+static PetscErrorCode SphErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
+{
+  PetscMPIInt rank = 0;
+
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  if (p == PETSC_ERROR_INITIAL) {
+    fprintf(stderr, "[%d] sphdem ERROR: %s\n", rank, mess && mess[0] ? mess : "(no message)");
+    fprintf(stderr, "[%d]   raised in %s() at %s:%d\n", rank, fun, file, line);
+  }
+  return n;
+}
+
 int main(int argc, char **argv)
 {
   SphSim         sim;
   PetscErrorCode ierr;
   int            running = 0;
 
+  PetscBool      traceback = PETSC_FALSE;
+
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-sph_error_traceback", &traceback, NULL));
+  if (!traceback) PetscCall(PetscPushErrorHandler(SphErrorHandler, NULL));
   ierr = SphSimCreate(PETSC_COMM_WORLD, &sim);
   if (!ierr) ierr = SphSimSetUp(&sim);
   if (!ierr) { running = 1; ierr = SphSimRun(&sim); }

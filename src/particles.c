@@ -1,4 +1,5 @@
 #include <sphdem/particles.h>
+#include <string.h>
 
 const char *const SphKindNames[] = {"fluid", "fixed", "moving"};
 
@@ -120,25 +121,35 @@ PetscErrorCode SphParticlesRestoreFields(SphParticles *ps, SphFields *f)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode PermuteField(SphParticles *ps, const char *name, PetscInt n, const PetscInt perm[])
+/* In-place gather data[i] = old data[perm[i]] by following the permutation's cycles, so that a
+   reorder needs no second copy of any field (only one bit per particle). */
+static PetscErrorCode PermuteField(SphParticles *ps, const char *name, PetscInt n, const PetscInt perm[], unsigned char *seen)
 {
   PetscInt      bs;
   PetscDataType t;
   size_t        sz, rec;
-  char         *data, *tmp;
+  char         *data, tmp[64];
 
   PetscFunctionBeginUser;
   PetscCall(DMSwarmGetField(ps->sw, name, &bs, &t, (void **)&data));
   PetscCall(PetscDataTypeGetSize(t, &sz));
   rec = sz * (size_t)bs;
-  if (ps->perm_buf_size < rec * (size_t)n) {
-    PetscCall(PetscFree(ps->perm_buf));
-    ps->perm_buf_size = rec * (size_t)n;
-    PetscCall(PetscMalloc(ps->perm_buf_size, &ps->perm_buf));
+  PetscCheck(rec <= sizeof(tmp), PETSC_COMM_SELF, PETSC_ERR_SUP, "Field %s too wide to reorder", name);
+  PetscCall(PetscArrayzero(seen, (n + 7) / 8));
+  for (PetscInt s = 0; s < n; s++) {
+    if ((seen[s >> 3] >> (s & 7)) & 1) continue;
+    if (perm[s] == s) continue;
+    /* cycle s <- perm[s] <- perm[perm[s]] ... */
+    memcpy(tmp, data + rec * (size_t)s, rec);
+    PetscInt i = s;
+    for (;;) {
+      const PetscInt j = perm[i];
+      seen[i >> 3] |= (unsigned char)(1u << (i & 7));
+      if (j == s) { memcpy(data + rec * (size_t)i, tmp, rec); break; }
+      memcpy(data + rec * (size_t)i, data + rec * (size_t)j, rec);
+      i = j;
+    }
   }
-  tmp = (char *)ps->perm_buf;
-  PetscCall(PetscMemcpy(tmp, data, rec * (size_t)n));
-  for (PetscInt i = 0; i < n; i++) PetscCall(PetscMemcpy(data + rec * (size_t)i, tmp + rec * (size_t)perm[i], rec));
   PetscCall(DMSwarmRestoreField(ps->sw, name, &bs, &t, (void **)&data));
   PetscFunctionReturn(0);
 }
@@ -150,8 +161,13 @@ PetscErrorCode SphParticlesPermute(SphParticles *ps, const PetscInt perm[])
   PetscFunctionBeginUser;
   PetscCheck(!ps->fields_out, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Restore the particle fields before reordering");
   PetscCall(DMSwarmGetLocalSize(ps->sw, &n));
-  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(PermuteField(ps, sph_fields[f].name, n, perm));
-  PetscCall(PermuteField(ps, DMSwarmField_pid, n, perm));
+  if ((size_t)(n + 7) / 8 > ps->perm_buf_size) {
+    PetscCall(PetscFree(ps->perm_buf));
+    ps->perm_buf_size = (size_t)(1.2 * n + 64) / 8;
+    PetscCall(PetscMalloc(ps->perm_buf_size, &ps->perm_buf));
+  }
+  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(PermuteField(ps, sph_fields[f].name, n, perm, ps->perm_buf));
+  PetscCall(PermuteField(ps, DMSwarmField_pid, n, perm, ps->perm_buf));
   /* the rank field is the same for every owned particle: nothing to move */
   PetscFunctionReturn(0);
 }

@@ -54,7 +54,8 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   PetscCheck(lo_set == hi_set, comm, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
   if (sc->has_tank)
     for (int d = 0; d < 3; d++) PetscCheck(sc->tank_size[d] >= 2 * sc->dp, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size must be at least 2 dp in every direction, got %g in %c", (double)sc->tank_size[d], "xyz"[d]);
-  PetscCheck(sc->nfluid > 0 || sc->has_tank || sc->nobstacle > 0, comm, PETSC_ERR_ARG_WRONG, "The scene is empty: give -fluid_boxes, -tank_size or -obstacle_boxes (see -help, or an options file in examples/)");
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-help", &set));
+  PetscCheck(set || sc->nfluid > 0 || sc->has_tank || sc->nobstacle > 0, comm, PETSC_ERR_ARG_WRONG, "The scene is empty: give -fluid_boxes, -tank_size or -obstacle_boxes (see -help, or an options file in examples/)");
   for (PetscInt b = 0; b < sc->nfluid; b++) {
     const PetscReal *B = &sc->fluid[6 * b];
     sc->depth = PetscMax(sc->depth, B[5] - B[2]);
@@ -151,10 +152,13 @@ static PetscReal Depth(const SphScene *sc, const PetscReal x[3], PetscReal widen
   return top == -PETSC_MAX_REAL ? 0.0 : top - x[2];
 }
 
+/* Generation runs twice: once to count this rank's points, then to fill exactly that many slots
+   (growing the swarm on the way would leave the peak memory at up to twice the need). */
 typedef struct {
   SphParticles *ps;
   SphFields     f;
-  PetscInt      nlocal, cap;
+  PetscInt      nlocal;
+  PetscBool     fill;
   PetscInt64    id;   /* canonical id of the next accepted point */
 } Emitter;
 
@@ -165,13 +169,7 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
   PetscFunctionBeginUser;
   const PetscInt64 id = em->id++;
   if (id % em->ps->size != em->ps->rank) PetscFunctionReturn(0);
-  if (em->nlocal == em->cap) {
-    PetscInt n = em->cap ? 2 * em->cap : 4096;
-    if (em->cap) PetscCall(SphParticlesRestoreFields(em->ps, &em->f));
-    PetscCall(SphParticlesSetLocalSize(em->ps, n));
-    PetscCall(SphParticlesGetFields(em->ps, &em->f));
-    em->cap = n;
-  }
+  if (!em->fill) { em->nlocal++; PetscFunctionReturn(0); }
   for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
   const PetscInt k = em->nlocal++;
   const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
@@ -186,17 +184,14 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, SphParticles *ps)
+static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
 {
-  Emitter  em;
+  Emitter  em = *e;
   IBox     outer = {{0}, {0}}, inner = {{0}, {0}}, obs[SPH_MAX_BOXES], flu[SPH_MAX_BOXES];
   PetscInt i[3];
   PetscInt64 n0;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(&em, sizeof(em)));
-  em.ps = ps;
-  PetscCall(SphParticlesSetLocalSize(ps, 0));
   for (PetscInt b = 0; b < sc->nobstacle; b++) obs[b] = BoxLattice(sc, &sc->obstacle[6 * b]);
   for (PetscInt b = 0; b < sc->nfluid; b++) flu[b] = BoxLattice(sc, &sc->fluid[6 * b]);
   /* tank walls */
@@ -238,8 +233,25 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, SphParticles *
         }
   }
   sc->nfluid_particles = (PetscInt)(em.id - n0);
-  if (em.cap) PetscCall(SphParticlesRestoreFields(ps, &em.f));
+  *e = em;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, SphParticles *ps)
+{
+  Emitter em;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&em, sizeof(em)));
+  em.ps = ps;
+  PetscCall(Emit(sc, fl, &em));
   PetscCall(SphParticlesSetLocalSize(ps, em.nlocal));
+  PetscCall(SphParticlesGetFields(ps, &em.f));
+  em.nlocal = 0;
+  em.id     = 0;
+  em.fill   = PETSC_TRUE;
+  PetscCall(Emit(sc, fl, &em));
+  PetscCall(SphParticlesRestoreFields(ps, &em.f));
   PetscCheck(em.id > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");
   PetscCheck(em.id < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "%lld particles exceed this PETSc's 32-bit indices", (long long)em.id);
   PetscFunctionReturn(0);

@@ -38,6 +38,7 @@ typedef struct {
   /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
   PetscReal       *acc[2], *drho[2], *xsph[2];
   PetscInt         cap[2];
+  PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */
   /* statistics of the last sweep (this rank) */
   PetscReal        mumax;  /* max |h v_ab . r_ab / (r^2 + eta^2)| for the acoustic limit */
   PetscLogDouble   npairs; /* pairs within the support */

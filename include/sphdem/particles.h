@@ -38,7 +38,7 @@ typedef struct {
   MPI_Comm    comm;
   PetscMPIInt rank, size;
   PetscBool   fields_out; /* a SphFields bundle is checked out */
-  PetscReal  *perm_buf;   /* scratch for reordering, grown on demand */
+  unsigned char *perm_buf; /* one bit per particle for the in-place reorder */
   size_t      perm_buf_size;
 } SphParticles;
 

@@ -1,0 +1,35 @@
+"""Readers for sphdem output (HDF5 particle files, diagnostics.csv), shared by the plotting scripts."""
+import glob
+import os
+
+import h5py
+import numpy as np
+
+KIND_FLUID, KIND_FIXED, KIND_MOVING = 0, 1, 2
+
+
+def data_dir():
+    """The reference data: $SPHDEM_DATA, else ../shared/data beside the repository."""
+    env = os.environ.get("SPHDEM_DATA")
+    if env:
+        return env
+    here = os.path.dirname(os.path.abspath(__file__))
+    return os.path.normpath(os.path.join(here, "..", "..", "..", "shared", "data"))
+
+
+def particle_files(out_dir):
+    files = sorted(glob.glob(os.path.join(out_dir, "particles_*.h5")))
+    if not files:
+        raise SystemExit(f"no particles_*.h5 files in {out_dir}")
+    return files
+
+
+def read_step(path, fields=("position", "velocity", "density", "pressure", "kind", "id")):
+    with h5py.File(path, "r") as f:
+        d = {k: f[k][...] for k in fields if k in f}
+        d["time"] = float(f.attrs["time"])
+    return d
+
+
+def read_csv(path):
+    return np.genfromtxt(path, delimiter=",", names=True)

@@ -1,0 +1,126 @@
+# Scene-level tests: sphdem runs small scenes (tests/scenes/*.opts, examples/) and independent Python
+# readers (tests/check_*.py: numpy, h5py, xml.etree) check what it wrote. All names start scene_.
+# Each case's runs write under build/tests/scene_<case>/ and are fixture setups of its check; the
+# runs require a clean of that directory first, so a check never passes on a previous run's files.
+#   scene_ranks_agree*       one dam break on 1, 2 and 3 ranks, matched by id to round-off
+#   scene_hydrostatic_coarse the paper's tank at dp = 0.01 m: particles kept, at rest, rho0 g (H - z)
+#   scene_output_readback    HDF5 / XDMF / CSV of a tiny 2-rank run against the scene's counts
+#   scene_bad_*              bad options: non-zero exit with a message naming the option, no hang
+#   scene_help*              -help exits 0 and lists the main options with their units
+set(SPHDEM_SCENES ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
+set(SPHDEM_SCENE_OUT ${CMAKE_CURRENT_BINARY_DIR})
+string(JOIN " " SPHDEM_MPIEXEC_STR ${SPHDEM_MPIEXEC})
+
+# The clean step of a case: fixture scene_<case>_clean.
+function(sphdem_scene_clean case)
+  add_test(NAME scene_${case}_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SPHDEM_SCENE_OUT}/scene_${case})
+  set_tests_properties(scene_${case}_clean PROPERTIES FIXTURES_SETUP scene_${case}_clean)
+endfunction()
+
+# sphdem_scene_run(case test np timeout [sphdem options]): test scene_<case>_<test> runs sphdem on np
+# ranks with -out_dir build/tests/scene_<case>/<test>, as a setup of fixture scene_<case>.
+function(sphdem_scene_run case test np timeout)
+  set(name scene_${case}_${test})
+  add_test(NAME ${name} COMMAND ${SPHDEM_MPIEXEC} -n ${np} $<TARGET_FILE:sphdem> ${ARGN}
+           -out_dir ${SPHDEM_SCENE_OUT}/scene_${case}/${test})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS ${np} TIMEOUT ${timeout}
+                       FIXTURES_REQUIRED scene_${case}_clean FIXTURES_SETUP scene_${case})
+endfunction()
+
+# ---------------------------------------------------------------------------------------------------
+# ranks_agree: the same 60 fixed steps of a dam break with an obstacle on 1, 2 and 3 ranks give the
+# same particles (by /id) with position, velocity, density and pressure equal to 1e-9 of each field's
+# scale. With every pair term on (artificial viscosity, laminar viscosity, XSPH, Fourtakas density
+# diffusion) as the scene file sets them.
+set(db ${SPHDEM_SCENES}/dam_break_obstacle.opts)
+set(ranks_agree_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree)
+sphdem_scene_clean(ranks_agree)
+foreach(np 1 2 3)
+  sphdem_scene_run(ranks_agree np${np} ${np} 120 -options_file ${db})
+endforeach()
+add_test(NAME scene_ranks_agree_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+         --rtol 1e-9 ${ranks_agree_dir}/np1 ${ranks_agree_dir}/np2 ${ranks_agree_dir}/np3)
+set_tests_properties(scene_ranks_agree_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree TIMEOUT 60)
+
+# The same with Molteni-Colagrossi density diffusion instead of Fourtakas': isolates the Fourtakas
+# term (its second-order hydrostatic part is not antisymmetric in the pair, so the result depends on
+# the order in which a pair is visited, and that order changes with the decomposition). The 1-rank
+# run is also the reference of ranks_agree_repartition.
+set(mol_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_molteni)
+sphdem_scene_clean(ranks_agree_molteni)
+foreach(np 1 2 3)
+  sphdem_scene_run(ranks_agree_molteni np${np} ${np} 120 -options_file ${db} -sph_density_diffusion molteni)
+endforeach()
+set_tests_properties(scene_ranks_agree_molteni_np1 PROPERTIES FIXTURES_SETUP "scene_ranks_agree_molteni;scene_ranks_agree_molteni_ref")
+add_test(NAME scene_ranks_agree_molteni_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+         --rtol 1e-9 ${mol_dir}/np1 ${mol_dir}/np2 ${mol_dir}/np3)
+set_tests_properties(scene_ranks_agree_molteni_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_molteni TIMEOUT 60)
+
+# Repartitions during the run (a load-imbalance threshold every check exceeds, a check every 5 steps):
+# the cell map changes and particles migrate mid-run; the result must still be the 1-rank one.
+sphdem_scene_clean(ranks_agree_repartition)
+foreach(np 2 3)
+  sphdem_scene_run(ranks_agree_repartition np${np} ${np} 120 -options_file ${db} -sph_density_diffusion molteni
+                   -partition_imbalance 1.0001 -partition_check_interval 5)
+endforeach()
+add_test(NAME scene_ranks_agree_repartition_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+         --rtol 1e-9 ${mol_dir}/np1 ${SPHDEM_SCENE_OUT}/scene_ranks_agree_repartition/np2
+         ${SPHDEM_SCENE_OUT}/scene_ranks_agree_repartition/np3)
+set_tests_properties(scene_ranks_agree_repartition_check PROPERTIES
+                     FIXTURES_REQUIRED "scene_ranks_agree_repartition;scene_ranks_agree_molteni_ref" TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------------
+# hydrostatic_coarse: examples/hydrostatic_tank at dp = 0.01 m (5262 particles, about 550 adaptive
+# steps to 0.1 s) on 2 ranks, an output every 0.005 s for the time average of the pressure. The
+# tolerances are check_hydrostatic.py's defaults, printed with what was measured.
+sphdem_scene_clean(hydrostatic_coarse)
+sphdem_scene_run(hydrostatic_coarse run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
+                 -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20)
+add_test(NAME scene_hydrostatic_coarse_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
+         ${SPHDEM_SCENE_OUT}/scene_hydrostatic_coarse/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131)
+set_tests_properties(scene_hydrostatic_coarse_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_coarse TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------------
+# output_readback: tiny tank on 2 ranks, 6 outputs (0, 0.002, ..., 0.008 and the forced one at
+# 0.009 s); its log is kept in run.log for the scene counts. The expected counts are the lattice's,
+# counted by hand in tests/scenes/tiny_tank.opts: 52 fluid, 404 wall, 8 obstacle.
+set(ro_dir ${SPHDEM_SCENE_OUT}/scene_output_readback/run)
+sphdem_scene_clean(output_readback)
+add_test(NAME scene_output_readback_run COMMAND sh -c
+         "mkdir -p '${ro_dir}' && ${SPHDEM_MPIEXEC_STR} -n 2 '$<TARGET_FILE:sphdem>' -options_file '${SPHDEM_SCENES}/tiny_tank.opts' -out_dir '${ro_dir}' > '${ro_dir}/run.log' 2>&1; rc=$?; cat '${ro_dir}/run.log'; exit $rc")
+set_tests_properties(scene_output_readback_run PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120
+                     FIXTURES_REQUIRED scene_output_readback_clean FIXTURES_SETUP scene_output_readback)
+add_test(NAME scene_output_readback_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_output.py
+         ${ro_dir} ${ro_dir}/run.log --nranks 2 --dt 2.5e-4 --interval 0.002 --max-time 0.009 --monitor 4
+         --fluid 52 --wall 404 --obstacle 8 --dp 0.01 --rho0 1000)
+set_tests_properties(scene_output_readback_check PROPERTIES FIXTURES_REQUIRED scene_output_readback TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------------
+# bad options, each on 2 ranks over the tiny tank: check_fails.py requires a non-zero exit within 50 s
+# and a line matching the regular expression; ctest's TIMEOUT 60 is the backstop for a hang.
+function(sphdem_scene_bad name regex)
+  add_test(NAME scene_bad_${name} COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py "--expect=${regex}" --
+           ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> ${ARGN})
+  set_tests_properties(scene_bad_${name} PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)
+endfunction()
+set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
+sphdem_scene_bad(mistyped_option "unknown or unused option.*-ts_max_tme" ${tiny} -ts_max_tme 1)
+sphdem_scene_bad(dp_negative "-dp must be positive" ${tiny} -dp -1)
+sphdem_scene_bad(fluid_boxes_count "-fluid_boxes expects 6 numbers per box.*got 5" ${tiny} -fluid_boxes 0,0,0,1,1)
+sphdem_scene_bad(fluid_boxes_order "-fluid_boxes: box 0 has lower corner.*direction x" ${tiny} -fluid_boxes 0,0,0,-1,1,1)
+sphdem_scene_bad(tank_size_count "-tank_size expects 3 numbers.*got 2" ${tiny} -tank_size 1,1)
+sphdem_scene_bad(kernel_unknown "Unknown option foo for -sph_kernel" ${tiny} -sph_kernel foo)
+sphdem_scene_bad(cfl_range "-ts_cfl must be in" ${tiny} -ts_cfl 2)
+sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
+sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
+sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"
+                 -options_file ${SPHDEM_SCENES}/no_such_scene.opts)
+
+# ---------------------------------------------------------------------------------------------------
+# -help: bare (what a new user types first), and with a scene's options file on 2 ranks.
+add_test(NAME scene_help COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_help.py --
+         ${SPHDEM_MPIEXEC} -n 1 $<TARGET_FILE:sphdem> -help)
+add_test(NAME scene_help_with_scene COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_help.py --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -help -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts)
+set_tests_properties(scene_help PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" TIMEOUT 60)
+set_tests_properties(scene_help_with_scene PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)

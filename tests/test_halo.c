@@ -1,0 +1,309 @@
+/* Unit test of the ghost layer (src/halo.c, as built by SphDomainUpdate in src/domain.c), run on 2
+   and 3 ranks. A few thousand particles at deterministic pseudo-random positions (every rank
+   generates all and keeps id % size == rank), some of them boundary particles. After
+   SphDomainUpdate and SphHaloUpdate, with every particle gathered to every rank (MPI_Allgatherv):
+   - every particle within 2h of an owned particle is on this rank, owned or as a ghost (by id);
+   - more precisely, the ghosts are exactly the particles of the other ranks' cells that touch
+     (26-neighbourhood) a cell owned by this rank: none missing, none extra, none twice;
+   - no ghost is also owned;
+   - each ghost's position, velocity, density, pressure, mass and kind equal its owner's exactly,
+     its cell is the cell of its position and that cell's owner is the ghost's owner rank;
+   - the grid's cell lists hold every ghost cell as one contiguous run of the ghost set;
+   - after the owners change position, velocity, density and pressure, SphHaloUpdate alone brings
+     every ghost to the new values exactly;
+   - all of the above again after every particle moved by 0.3 of the box (most change cell, many
+     change rank) and a second SphDomainUpdate rebuilt the halo;
+   - on 3 ranks, when the cell map lets some rank touch cells of both others, some rank has ghosts
+     from more than one rank (the counts are printed).
+   Options: -n (particles, default 3000). */
+#include <sphdem/domain.h>
+#include <sphdem/fluid.h>
+#include <sphdem/log.h>
+#include <stdint.h>
+
+/* Deterministic uniform numbers in [0, 1) from (id, k): splitmix64 of a combined key. */
+static PetscReal Uniform(PetscInt64 id, int k)
+{
+  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static SphKind KindOf(PetscInt64 id)
+{
+  const PetscReal u = Uniform(id, 3);
+  return u < 0.15 ? SPH_KIND_FIXED : (u < 0.18 ? SPH_KIND_MOVING : SPH_KIND_FLUID);
+}
+
+/* All particles on every rank, indexed by id, and their owner rank. */
+typedef struct {
+  PetscInt   N;
+  PetscReal *x, *v, *rho, *p, *m;
+  PetscInt  *kind, *owner;
+} Global;
+
+static PetscErrorCode GatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Global *G)
+{
+  PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
+  PetscInt64  *id;
+  PetscReal   *x, *v, *rho, *p, *m;
+  PetscInt    *kind, *seen;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscMalloc4(size, &cnt, size, &dsp, size, &cnt3, size, &dsp3));
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt, 1, MPI_INT, comm));
+  for (PetscMPIInt r = 0; r < size; r++) {
+    dsp[r] = tot;
+    cnt3[r] = 3 * cnt[r];
+    dsp3[r] = 3 * tot;
+    tot += cnt[r];
+  }
+  PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
+  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
+  PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
+  PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
+  G->N = N;
+  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
+  PetscCall(PetscCalloc1(N, &seen));
+  for (PetscMPIInt r = 0; r < size; r++)
+    for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
+      const PetscInt64 i = id[k];
+      PetscCheck(i >= 0 && i < N, comm, PETSC_ERR_PLIB, "Rank %d holds a particle with id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", r, i, N);
+      PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
+      seen[i] = 1;
+      for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
+      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
+    }
+  PetscCall(PetscFree(seen));
+  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
+  PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode GlobalFree(Global *G)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
+  PetscFunctionReturn(0);
+}
+
+/* Every check of the ghosts of this rank against the gathered owners G. Returns ghost sources. */
+static PetscErrorCode CheckGhosts(MPI_Comm comm, const SphGrid *grid, const SphHalo *halo, const SphFields *f, const Global *G, PetscReal support, const char *stage, PetscInt *nsrc, PetscInt *nclose)
+{
+  PetscMPIInt rank, size;
+  PetscInt    N = G->N, *where, *srcs, nmissing = 0, nextra = 0;
+  char       *touch;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscMalloc1(N, &where)); /* -1 absent, 0 owned, 1 ghost */
+  PetscCall(PetscCalloc1(size, &srcs));
+  for (PetscInt i = 0; i < N; i++) where[i] = -1;
+  for (PetscInt i = 0; i < f->n; i++) where[f->id[i]] = 0;
+  for (PetscInt k = 0; k < halo->ng; k++) {
+    const PetscInt64 id = halo->id[k];
+    PetscCheck(id >= 0 && id < N, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt_FMT " has id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", stage, rank, k, id, N);
+    PetscCheck(where[id] != 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT " is both owned and a ghost", stage, rank, id);
+    PetscCheck(where[id] != 1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT " is a ghost twice", stage, rank, id);
+    where[id] = 1;
+    PetscCheck(G->owner[id] != rank, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT " is owned by this rank", stage, rank, id);
+    srcs[G->owner[id]]++;
+    for (int d = 0; d < 3; d++) {
+      PetscCheck(halo->x[3 * k + d] == G->x[3 * id + d], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": x[%d] = %.17g, owner (rank %" PetscInt_FMT ") has %.17g", stage, rank, id, d, (double)halo->x[3 * k + d], G->owner[id], (double)G->x[3 * id + d]);
+      PetscCheck(halo->v[3 * k + d] == G->v[3 * id + d], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": v[%d] = %.17g, owner (rank %" PetscInt_FMT ") has %.17g", stage, rank, id, d, (double)halo->v[3 * k + d], G->owner[id], (double)G->v[3 * id + d]);
+    }
+    PetscCheck(halo->rho[k] == G->rho[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": rho = %.17g, owner has %.17g", stage, rank, id, (double)halo->rho[k], (double)G->rho[id]);
+    PetscCheck(halo->p[k] == G->p[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": p = %.17g, owner has %.17g", stage, rank, id, (double)halo->p[k], (double)G->p[id]);
+    PetscCheck(halo->m[k] == G->m[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": m = %.17g, owner has %.17g", stage, rank, id, (double)halo->m[k], (double)G->m[id]);
+    PetscCheck(halo->kind[k] == G->kind[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": kind = %" PetscInt_FMT ", owner has %" PetscInt_FMT, stage, rank, id, halo->kind[k], G->kind[id]);
+  }
+  /* cells: each ghost in the cell of the position it was built with, owned by its owner rank, and
+     each ghost cell one contiguous run [start, start + count) of the ghost set */
+  for (PetscInt k = 0; k < halo->ng; k++) {
+    const PetscInt c = halo->cell[k];
+    PetscCheck(c >= 0 && c < grid->ncells && grid->owner[c] == G->owner[halo->id[k]], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT " in cell %" PetscInt_FMT " owned by %" PetscInt_FMT ", but the particle is owned by rank %" PetscInt_FMT, stage, rank, halo->id[k], c, c >= 0 && c < grid->ncells ? grid->owner[c] : -99, G->owner[halo->id[k]]);
+    PetscCheck(k >= grid->start[c] && k < grid->start[c] + grid->count[c], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt_FMT " (cell %" PetscInt_FMT ") outside its cell list range [%" PetscInt_FMT ", %" PetscInt_FMT ")", stage, rank, k, c, grid->start[c], grid->start[c] + grid->count[c]);
+  }
+  /* the exact ghost set: particles of other ranks in cells touching an owned cell */
+  PetscCall(PetscCalloc1(grid->ncells, &touch));
+  for (PetscInt c = 0; c < grid->ncells; c++) {
+    if (grid->owner[c] == rank || grid->owner[c] < 0) continue;
+    for (int s = 0; s < 27; s++) if (grid->owner[c + grid->full[s]] == rank) touch[c] = 1;
+  }
+  for (PetscInt j = 0; j < N; j++) {
+    const PetscInt c = SphGridCellOf(grid, &G->x[3 * j]);
+    if (G->owner[j] == rank) continue;
+    if (touch[c] && where[j] != 1) nmissing++;
+    if (!touch[c] && where[j] == 1) nextra++;
+  }
+  PetscCheck(!nmissing && !nextra, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] %" PetscInt_FMT " particles of cells touching this rank's cells are no ghosts here, %" PetscInt_FMT " ghosts lie in cells that touch none", stage, rank, nmissing, nextra);
+  /* the requirement itself: everything within 2h of an owned particle is here */
+  *nclose = 0;
+  for (PetscInt i = 0; i < f->n; i++) {
+    const PetscInt64 a = f->id[i];
+    for (PetscInt b = 0; b < N; b++) {
+      const PetscReal dx = G->x[3 * a] - G->x[3 * b], dy = G->x[3 * a + 1] - G->x[3 * b + 1], dz = G->x[3 * a + 2] - G->x[3 * b + 2];
+      if (b == a || dx * dx + dy * dy + dz * dz >= support * support) continue;
+      PetscCheck(where[b] >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt_FMT " (rank %" PetscInt_FMT ") lies within 2h of owned particle %" PetscInt64_FMT " (distance %g, 2h = %g) but is neither owned nor a ghost here", stage, rank, b, G->owner[b], a, (double)PetscSqrtReal(dx * dx + dy * dy + dz * dz), (double)support);
+      if (where[b] == 1) (*nclose)++;
+    }
+  }
+  *nsrc = 0;
+  for (PetscMPIInt r = 0; r < size; r++) if (srcs[r]) (*nsrc)++;
+  PetscCall(PetscFree(touch));
+  PetscCall(PetscFree(srcs));
+  PetscCall(PetscFree(where));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  MPI_Comm        comm;
+  PetscMPIInt     rank, size;
+  SphFluid        fl;
+  SphGrid         grid;
+  SphPartition    part;
+  SphHalo         halo;
+  SphDomain       dom;
+  SphParticles    ps;
+  SphFields       f;
+  Global          G;
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04;
+  PetscInt        N = 3000, nloc = 0, k = 0, nsrc, nclose, nsrc2, nclose2, nclose_tot, ng1, ng2tot, permits = 0, gpermits, maxsrc, *allsrc, *allng;
+
+  PetscCall(PetscInitialize(&argc, &argv, NULL, "Ghost layer test on 2-3 ranks"));
+  PetscCall(SphLogRegister());
+  comm = PETSC_COMM_WORLD;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
+
+  PetscCall(PetscMemzero(&fl, sizeof(fl)));
+  PetscCall(PetscMemzero(&grid, sizeof(grid)));
+  PetscCall(SphFluidSetFromOptions(&fl, comm));
+  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
+  PetscCall(SphGridSetFromOptions(&grid));
+  PetscCall(SphGridSetUp(&grid, comm, lo, hi, fl.kernel.support));
+  PetscCall(SphPartitionSetFromOptions(&part));
+  PetscCall(SphHaloCreate(comm, &halo));
+  PetscCall(SphDomainCreate(&dom));
+  PetscCall(SphParticlesCreate(comm, &ps));
+
+  for (PetscInt64 i = 0; i < N; i++) if (i % size == rank) nloc++;
+  PetscCall(SphParticlesSetLocalSize(&ps, nloc));
+  PetscCall(SphParticlesGetFields(&ps, &f));
+  for (PetscInt64 i = 0; i < N; i++) {
+    if (i % size != rank) continue;
+    for (int d = 0; d < 3; d++) {
+      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * Uniform(i, d);
+      f.v[3 * k + d]    = Uniform(i, 6 + d) - 0.5;
+      f.vpre[3 * k + d] = 0;
+    }
+    f.rho[k]    = 1000.0 + 10.0 * Uniform(i, 4);
+    f.rhopre[k] = f.rho[k];
+    f.p[k]      = SphFluidPressure(&fl, f.rho[k]);
+    f.m[k]      = 0.064 * (1.0 + 0.1 * Uniform(i, 5));
+    f.kind[k]   = KindOf(i);
+    f.id[k]     = i;
+    f.rank[k]   = rank;
+    k++;
+  }
+  PetscCall(SphParticlesRestoreFields(&ps, &f));
+
+  PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 0));
+  PetscCall(SphParticlesGetFields(&ps, &f));
+  PetscCall(SphHaloUpdate(&halo, &f));
+  PetscCall(GatherAll(comm, &f, N, &G));
+  PetscCall(CheckGhosts(comm, &grid, &halo, &f, &G, fl.kernel.support, "after SphDomainUpdate + SphHaloUpdate", &nsrc, &nclose));
+  PetscCall(GlobalFree(&G));
+  ng1 = halo.ng;
+
+  /* the owners move (within a small fraction of a cell) and change state: one refresh suffices */
+  for (PetscInt i = 0; i < f.n; i++) {
+    const PetscInt64 id = f.id[i];
+    for (int d = 0; d < 3; d++) {
+      f.x[3 * i + d] += 1e-3 * (Uniform(id, 10 + d) - 0.5);
+      f.v[3 * i + d] = 2.0 * f.v[3 * i + d] + (PetscReal)id;
+    }
+    f.rho[i] += 1.0 + 1e-3 * (PetscReal)id;
+    f.p[i] = SphFluidPressure(&fl, f.rho[i]);
+  }
+  PetscCall(SphHaloUpdate(&halo, &f));
+  {
+    /* the ghost set was chosen with the old positions: check values only, with cells from those */
+    PetscInt bad = -1;
+    PetscCall(GatherAll(comm, &f, N, &G));
+    for (PetscInt q = 0; q < halo.ng && bad < 0; q++) {
+      const PetscInt64 id = halo.id[q];
+      if (halo.rho[q] != G.rho[id] || halo.p[q] != G.p[id]) bad = q;
+      for (int d = 0; d < 3; d++) if (halo.x[3 * q + d] != G.x[3 * id + d] || halo.v[3 * q + d] != G.v[3 * id + d]) bad = q;
+    }
+    PetscCheck(bad < 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] after the owners changed, SphHaloUpdate left ghost %" PetscInt64_FMT " stale: rho %.17g (owner %.17g), x0 %.17g (owner %.17g)", rank, halo.id[bad], (double)halo.rho[bad], (double)G.rho[halo.id[bad]], (double)halo.x[3 * bad], (double)G.x[3 * halo.id[bad]]);
+    PetscCall(GlobalFree(&G));
+  }
+
+  /* a second step: every particle shifted by 0.3 of the box in x (wrapped), so that most cross cells
+     and many cross ranks; the halo is rebuilt after the migration and must be exact again */
+  for (PetscInt i = 0; i < f.n; i++) {
+    const PetscInt64 id = f.id[i];
+    for (int d = 0; d < 3; d++) f.x[3 * i + d] = lo[d] + (hi[d] - lo[d]) * Uniform(id, d);
+    f.x[3 * i] += 0.3 * (hi[0] - lo[0]);
+    if (f.x[3 * i] >= hi[0]) f.x[3 * i] -= hi[0] - lo[0];
+  }
+  PetscCall(SphParticlesRestoreFields(&ps, &f));
+  PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 1));
+  PetscCall(SphParticlesGetFields(&ps, &f));
+  PetscCall(SphHaloUpdate(&halo, &f));
+  PetscCall(GatherAll(comm, &f, N, &G));
+  PetscCall(CheckGhosts(comm, &grid, &halo, &f, &G, fl.kernel.support, "after a shift and a second SphDomainUpdate", &nsrc2, &nclose2));
+  PetscCall(GlobalFree(&G));
+  PetscCheck(dom.nmigrations >= 2, comm, PETSC_ERR_PLIB, "The shift caused no migration (%" PetscInt_FMT " in all): the test does not exercise the rebuild", dom.nmigrations);
+
+  /* ghost sources per rank; can some rank touch the cells of two others? */
+  {
+    PetscInt *nb;
+    PetscCall(PetscCalloc1(size, &nb));
+    for (PetscInt c = 0; c < grid.ncells; c++) {
+      if (grid.owner[c] != rank) continue;
+      for (int s = 0; s < 27; s++) {
+        const PetscInt o = grid.owner[c + grid.full[s]];
+        if (o >= 0 && o != rank && grid.count[c + grid.full[s]] > 0) nb[o] = 1;
+      }
+    }
+    for (PetscMPIInt r = 0; r < size; r++) permits += nb[r];
+    permits = permits > 1;
+    PetscCall(PetscFree(nb));
+  }
+  PetscCall(PetscMalloc2(size, &allsrc, size, &allng));
+  PetscCallMPI(MPI_Allgather(&nsrc, 1, MPIU_INT, allsrc, 1, MPIU_INT, comm));
+  PetscCallMPI(MPI_Allgather(&ng1, 1, MPIU_INT, allng, 1, MPIU_INT, comm));
+  PetscCall(MPIU_Allreduce(&halo.ng, &ng2tot, 1, MPIU_INT, MPI_SUM, comm));
+  PetscCall(MPIU_Allreduce(&permits, &gpermits, 1, MPIU_INT, MPI_MAX, comm));
+  PetscCall(MPIU_Allreduce(&nclose, &nclose_tot, 1, MPIU_INT, MPI_SUM, comm));
+  maxsrc = 0;
+  for (PetscMPIInt r = 0; r < size; r++) maxsrc = PetscMax(maxsrc, allsrc[r]);
+  PetscCall(PetscPrintf(comm, "test_halo: %d ranks, %" PetscInt_FMT " particles, %d x %d x %d cells; ghosts (source ranks) per rank:", size, N, (int)grid.n[0], (int)grid.n[1], (int)grid.n[2]));
+  for (PetscMPIInt r = 0; r < size; r++) PetscCall(PetscPrintf(comm, " %" PetscInt_FMT " (%" PetscInt_FMT ")", allng[r], allsrc[r]));
+  PetscCall(PetscPrintf(comm, "; every particle within 2h present (%" PetscInt_FMT " owned-ghost pairs within 2h), ghost set exact, values exact, refresh exact; a rank touching two others: %s; the same after a shift by 0.3 L_x and a second update (%" PetscInt_FMT " ghosts)\n", nclose_tot, gpermits ? "yes" : "no", ng2tot));
+  for (PetscMPIInt r = 0; r < size; r++) PetscCheck(allng[r] > 0, comm, PETSC_ERR_PLIB, "Rank %d has no ghosts: the test geometry is degenerate", r);
+  PetscCheck(size < 3 || !gpermits || maxsrc > 1, comm, PETSC_ERR_PLIB, "A rank touches cells of two other ranks, but no rank has ghosts from more than one rank");
+  PetscCall(PetscFree2(allsrc, allng));
+  PetscCall(SphParticlesRestoreFields(&ps, &f));
+  PetscCall(SphParticlesDestroy(&ps));
+  PetscCall(SphDomainDestroy(&dom));
+  PetscCall(SphHaloDestroy(&halo));
+  PetscCall(SphGridDestroy(&grid));
+  PetscCall(SphFluidDestroy(&fl));
+  PetscCall(PetscFinalize());
+  return 0;
+}

@@ -1,0 +1,236 @@
+/* Unit test of the pair sweep through the whole step set-up (src/domain.c, src/halo.c, src/grid.c,
+   src/fluid.c), run on 1, 2 and 3 ranks: the neighbour search must find exactly the pairs within 2h.
+
+   A few thousand particles at deterministic pseudo-random positions in a box (the same set on every
+   rank count: every rank generates all of them and keeps id % size == rank), about 15 % fixed and
+   3 % moving boundary particles, unit-ish masses and densities, velocity v = x and a constant
+   pressure p. The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
+   SphHaloUpdate, SphFluidComputeRates on {owned, ghosts}, with the laminar viscosity, artificial
+   viscosity, XSPH and density diffusion all off, so that
+     drho_i = sum_j m_j (x_i - x_j).(v_i - v_j) F(r_ij),
+     acc_i  = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) (x_i - x_j) F(r_ij),
+   summed over every j within 2h except when neither i nor j is fluid. Every particle is gathered to
+   every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
+   particles; they must agree within 1e-10 of the largest value. The pair count summed over ranks
+   must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
+   twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
+   max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
+   Options: -n (particles, default 3000), -sph_kernel (as the solver). */
+#include <sphdem/domain.h>
+#include <sphdem/fluid.h>
+#include <sphdem/log.h>
+#include <stdint.h>
+
+/* Deterministic uniform numbers in [0, 1) from (id, k): splitmix64 of a combined key. */
+static PetscReal Uniform(PetscInt64 id, int k)
+{
+  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static SphKind KindOf(PetscInt64 id)
+{
+  const PetscReal u = Uniform(id, 3);
+  return u < 0.15 ? SPH_KIND_FIXED : (u < 0.18 ? SPH_KIND_MOVING : SPH_KIND_FLUID);
+}
+
+/* All particles on every rank, indexed by id, and their owner rank. */
+typedef struct {
+  PetscInt   N;
+  PetscReal *x, *v, *rho, *p, *m;
+  PetscInt  *kind, *owner;
+} Global;
+
+static PetscErrorCode GatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Global *G)
+{
+  PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
+  PetscInt64  *id;
+  PetscReal   *x, *v, *rho, *p, *m;
+  PetscInt    *kind, *seen;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscMalloc4(size, &cnt, size, &dsp, size, &cnt3, size, &dsp3));
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt, 1, MPI_INT, comm));
+  for (PetscMPIInt r = 0; r < size; r++) {
+    dsp[r] = tot;
+    cnt3[r] = 3 * cnt[r];
+    dsp3[r] = 3 * tot;
+    tot += cnt[r];
+  }
+  PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
+  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
+  PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
+  PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
+  G->N = N;
+  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
+  PetscCall(PetscCalloc1(N, &seen));
+  for (PetscMPIInt r = 0; r < size; r++)
+    for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
+      const PetscInt64 i = id[k];
+      PetscCheck(i >= 0 && i < N, comm, PETSC_ERR_PLIB, "Rank %d holds a particle with id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", r, i, N);
+      PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
+      seen[i] = 1;
+      for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
+      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
+    }
+  PetscCall(PetscFree(seen));
+  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
+  PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode GlobalFree(Global *G)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  MPI_Comm        comm;
+  PetscMPIInt     rank, size;
+  SphFluid        fl;
+  SphGrid         grid;
+  SphPartition    part;
+  SphHalo         halo;
+  SphDomain       dom;
+  SphParticles    ps;
+  SphFields       f;
+  SphPairSet      set[2];
+  Global          G;
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
+  PetscInt        N = 3000, nloc = 0, k = 0;
+  PetscReal       loc[5] = {0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
+  PetscLogDouble  pl[3], pg[3];
+
+  PetscCall(PetscInitialize(&argc, &argv, NULL, "Pair sweep against brute force on 1-3 ranks"));
+  PetscCall(SphLogRegister());
+  comm = PETSC_COMM_WORLD;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
+
+  PetscCall(PetscMemzero(&fl, sizeof(fl)));
+  PetscCall(PetscMemzero(&grid, sizeof(grid)));
+  PetscCall(SphFluidSetFromOptions(&fl, comm));
+  fl.nu    = 0;
+  fl.alpha = 0;
+  fl.eps   = 0;
+  fl.dd    = SPH_DIFFUSION_NONE;
+  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
+  PetscCall(SphGridSetFromOptions(&grid));
+  PetscCall(SphGridSetUp(&grid, comm, lo, hi, fl.kernel.support));
+  PetscCall(SphPartitionSetFromOptions(&part));
+  PetscCall(SphHaloCreate(comm, &halo));
+  PetscCall(SphDomainCreate(&dom));
+  PetscCall(SphParticlesCreate(comm, &ps));
+
+  for (PetscInt64 i = 0; i < N; i++) if (i % size == rank) nloc++;
+  PetscCall(SphParticlesSetLocalSize(&ps, nloc));
+  PetscCall(SphParticlesGetFields(&ps, &f));
+  for (PetscInt64 i = 0; i < N; i++) {
+    if (i % size != rank) continue;
+    for (int d = 0; d < 3; d++) {
+      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * Uniform(i, d);
+      f.v[3 * k + d]    = f.x[3 * k + d];
+      f.vpre[3 * k + d] = 0;
+    }
+    f.rho[k]    = 1.0 + 0.2 * Uniform(i, 4);
+    f.rhopre[k] = f.rho[k];
+    f.p[k]      = pconst;
+    f.m[k]      = 1.0 + 0.1 * Uniform(i, 5);
+    f.kind[k]   = KindOf(i);
+    f.id[k]     = i;
+    f.rank[k]   = rank;
+    k++;
+  }
+  PetscCall(SphParticlesRestoreFields(&ps, &f));
+
+  /* one evaluation exactly as a step of SphTSSolve does it */
+  PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 0));
+  PetscCall(SphParticlesGetFields(&ps, &f));
+  PetscCall(SphHaloUpdate(&halo, &f));
+  set[0] = (SphPairSet){f.n, f.x, f.v, f.rho, f.p, f.m, f.kind};
+  set[1] = (SphPairSet){halo.ng, halo.x, halo.v, halo.rho, halo.p, halo.m, halo.kind};
+  PetscCall(SphFluidComputeRates(&fl, &grid, set));
+
+  /* brute force over all particles for the owned ones */
+  PetscCall(GatherAll(comm, &f, N, &G));
+  support2 = fl.kernel.support * fl.kernel.support;
+  {
+    PetscReal *dr, *ac, maxdr = 0, maxac = 0, mx[2], MX[2];
+    PetscCall(PetscCalloc2(f.n, &dr, 3 * f.n, &ac));
+    for (PetscInt i = 0; i < f.n; i++) {
+      const PetscInt64 a = f.id[i];
+      const PetscReal  Pa = G.p[a] / (G.rho[a] * G.rho[a]);
+      for (PetscInt64 b = 0; b < N; b++) {
+        if (b == a) continue;
+        const PetscReal dx = G.x[3 * a] - G.x[3 * b], dy = G.x[3 * a + 1] - G.x[3 * b + 1], dz = G.x[3 * a + 2] - G.x[3 * b + 2];
+        const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= support2) continue;
+        if (G.kind[a] != SPH_KIND_FLUID && G.kind[b] != SPH_KIND_FLUID) continue;
+        const PetscReal F = SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
+        const PetscReal vdr = (G.v[3 * a] - G.v[3 * b]) * dx + (G.v[3 * a + 1] - G.v[3 * b + 1]) * dy + (G.v[3 * a + 2] - G.v[3 * b + 2]) * dz;
+        const PetscReal pij = Pa + G.p[b] / (G.rho[b] * G.rho[b]);
+        dr[i] += G.m[b] * vdr * F;
+        ac[3 * i] -= G.m[b] * pij * dx * F;
+        ac[3 * i + 1] -= G.m[b] * pij * dy * F;
+        ac[3 * i + 2] -= G.m[b] * pij * dz * F;
+        mumax_bf = PetscMax(mumax_bf, PetscAbsReal(fl.h * vdr / (r2 + fl.eta2)));
+        if (G.owner[b] != rank) loc[0] += 1;      /* cross-rank: this rank's share */
+        else if (b > a) loc[0] += 1;              /* same rank: once */
+      }
+      maxdr = PetscMax(maxdr, PetscAbsReal(dr[i]));
+      for (int d = 0; d < 3; d++) maxac = PetscMax(maxac, PetscAbsReal(ac[3 * i + d]));
+    }
+    mx[0] = maxdr;
+    mx[1] = maxac;
+    PetscCall(MPIU_Allreduce(mx, MX, 2, MPIU_REAL, MPIU_MAX, comm));
+    for (PetscInt i = 0; i < f.n; i++) {
+      const PetscReal e = PetscAbsReal(fl.drho[0][i] - dr[i]) / MX[0];
+      PetscCheck(e <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT " (kind %" PetscInt_FMT "): sweep drho = %.15g, brute force %.15g: error %.3e of the largest |drho| %.6g, tolerance 1e-10", rank, f.id[i], f.kind[i], (double)fl.drho[0][i], (double)dr[i], (double)e, (double)MX[0]);
+      errdr = PetscMax(errdr, e);
+      for (int d = 0; d < 3; d++) {
+        const PetscReal ea = PetscAbsReal(fl.acc[0][3 * i + d] - ac[3 * i + d]) / MX[1];
+        PetscCheck(ea <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT " (kind %" PetscInt_FMT "): sweep acc[%d] = %.15g, brute force %.15g: error %.3e of the largest |acc| %.6g, tolerance 1e-10", rank, f.id[i], f.kind[i], d, (double)fl.acc[0][3 * i + d], (double)ac[3 * i + d], (double)ea, (double)MX[1]);
+        erracc = PetscMax(erracc, ea);
+      }
+    }
+    loc[1] = errdr;
+    loc[2] = erracc;
+    loc[3] = MX[0];
+    loc[4] = MX[1];
+    PetscCall(PetscFree2(dr, ac));
+  }
+  pl[0] = fl.npairs;
+  pl[1] = loc[0];
+  pl[2] = (PetscLogDouble)halo.ng;
+  PetscCall(MPIU_Allreduce(pl, pg, 3, MPIU_PETSCLOGDOUBLE, MPI_SUM, comm));
+  PetscCall(MPIU_Allreduce(loc + 1, glob + 1, 2, MPIU_REAL, MPIU_MAX, comm));
+  PetscCall(MPIU_Allreduce(&fl.mumax, &mumax_glob, 1, MPIU_REAL, MPIU_MAX, comm));
+  PetscCall(MPIU_Allreduce(&mumax_bf, &mumax_bf_glob, 1, MPIU_REAL, MPIU_MAX, comm));
+  PetscCheck(pg[0] == pg[1], comm, PETSC_ERR_PLIB, "Pair count: the sweeps found %.0f pairs over all ranks, brute force %.0f (same-rank pairs once, cross-rank pairs twice)", pg[0], pg[1]);
+  PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
+  PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
+  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force, %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)mumax_glob));
+  PetscCall(GlobalFree(&G));
+  PetscCall(SphParticlesRestoreFields(&ps, &f));
+  PetscCall(SphParticlesDestroy(&ps));
+  PetscCall(SphDomainDestroy(&dom));
+  PetscCall(SphHaloDestroy(&halo));
+  PetscCall(SphGridDestroy(&grid));
+  PetscCall(SphFluidDestroy(&fl));
+  PetscCall(PetscFinalize());
+  return 0;
+}
