@@ -1,5 +1,6 @@
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
+#include <sphdem/particles.h>
 
 const char *const SphDiffusionTypes[] = {"none", "molteni", "fourtakas", "SphDiffusionType", "SPH_DIFFUSION_", NULL};
 
@@ -77,11 +78,12 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
 {
   PetscFunctionBeginUser;
   for (int s = 0; s < 2; s++) {
-    PetscCall(PetscFree3(fl->acc[s], fl->drho[s], fl->xsph[s]));
+    PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
     fl->cap[s] = 0;
   }
   PetscCall(PetscFree(fl->jl));
-  fl->jlcap = 0;
+  PetscCall(PetscFree(fl->wet));
+  fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -89,9 +91,9 @@ PetscErrorCode SphFluidReserve(SphFluid *fl, PetscInt s, PetscInt n)
 {
   PetscFunctionBeginUser;
   if (n <= fl->cap[s] && fl->acc[s]) PetscFunctionReturn(0);
-  PetscCall(PetscFree3(fl->acc[s], fl->drho[s], fl->xsph[s]));
+  PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
   fl->cap[s] = (PetscInt)(1.1 * n) + 16;
-  PetscCall(PetscMalloc3(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s]));
+  PetscCall(PetscMalloc5(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s], fl->cap[s], &fl->P[s], fl->cap[s], &fl->ir[s]));
   PetscFunctionReturn(0);
 }
 
@@ -118,6 +120,8 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 #define SWEEP_LAM  2
 #define SWEEP_XSPH 4
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
+#define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
+#define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
 
 typedef struct {
   SphKernel k;
@@ -126,6 +130,7 @@ typedef struct {
 
 typedef struct {
   PetscReal *acc, *drho, *xsph;
+  const PetscReal *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
 } SweepOut;
 
 /* Pairs of particle i of set A with particles [b0, b1) of set B (j > i when both are the same cell).
@@ -134,8 +139,8 @@ typedef struct {
    per candidate would cost more than the filter itself. */
 static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscInt *restrict jl, PetscReal *mumax, PetscInt *npairs)
 {
-  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = FL >> 3;
-  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict rb = B->rho, *restrict pb = B->p, *restrict mb = B->m;
+  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU;
+  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict Pb = oB->P, *restrict irb = oB->ir, *restrict mb = B->m;
   const PetscInt *restrict kb = B->kind;
   PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
   PetscReal mu_max = *mumax;
@@ -153,7 +158,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     }
     if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
-    const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = A->p[i] / (rhoi * rhoi);
+    const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;
     np += nh;
     for (PetscInt h = 0; h < nh; h++) {
@@ -163,20 +168,21 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       const PetscReal r = PetscSqrtReal(r2), F = SphKernelF(&C->k, (SphKernelType)KT, r);
       const PetscReal du = ui - vb[3 * j], dv = vi - vb[3 * j + 1], dw = wi - vb[3 * j + 2];
       const PetscReal vdr = du * dx + dv * dy + dw * dz;
-      const PetscReal rhoj = rb[j], mj = mb[j];
-      const PetscReal mu = C->h * vdr / (r2 + C->eta2);
-      mu_max = PetscMax(mu_max, PetscAbsReal(mu));
+      const PetscReal mj = mb[j], irs = 1.0 / (rhoi + B->rho[j]);
+      PetscReal       mu = 0;
+      if (MU || AV) mu = C->h * vdr / (r2 + C->eta2);
+      if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
       /* pressure, eq. 5, and Monaghan's artificial viscosity */
-      PetscReal pij = Pi + pb[j] / (rhoj * rhoj);
-      if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 / (rhoi + rhoj);
+      PetscReal pij = Pi + Pb[j];
+      if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
       PetscReal bx = mi * fx, by = mi * fy, bz = mi * fz;
       /* laminar viscosity, eq. 5 (Lo and Shao) */
       if (LAM) {
-        const PetscReal l = C->nu4 * F / (rhoi + rhoj);
+        const PetscReal l = C->nu4 * F * irs;
         ax += mj * l * du; ay += mj * l * dv; az += mj * l * dw;
         bx -= mi * l * du; by -= mi * l * dv; bz -= mi * l * dw;
       }
@@ -185,19 +191,19 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
          averaging with their zero velocity would act as a wall friction far stronger than the
          viscosity and hold the surge back near the floor. */
       if (XS && (fi & (kb[j] == 0))) {
-        const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 / (rhoi + rhoj);
+        const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
         sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
         xsb[3 * j] += mi * wgt * du; xsb[3 * j + 1] += mi * wgt * dv; xsb[3 * j + 2] += mi * wgt * dw;
       }
       /* density diffusion between fluid particles */
       if (DD && (fi & (kb[j] == 0))) {
-        PetscReal dab = rhoi - rhoj;
+        PetscReal dab = rhoi - B->rho[j];
         if (DD == 2) { /* minus the hydrostatic difference rho^H_j - rho^H_i, eq. 6 inverted to 2nd order */
           const PetscReal y = -(C->gB[0] * dx + C->gB[1] * dy + C->gB[2] * dz);
           dab += C->rho0 * y * (C->hc1 + C->hc2 * y);
         }
-        dri += C->dd2 * dab * F * mj / rhoj;
-        drj -= C->dd2 * dab * F * mi / rhoi;
+        dri += C->dd2 * dab * F * mj * irb[j];
+        drj -= C->dd2 * dab * F * mi * iri;
       }
       dr += dri;
       drb[j] += drj;
@@ -213,7 +219,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
 /* Every cell A visits itself and the forward half of its neighbours, as 5 runs of cells along x:
    (+1,0,0), (-1..1,+1,0) and (-1..1,dy,+1) for dy = -1, 0, 1. Cells of a run that hold consecutive
    ranges of the same set are swept as one range. Ghost cells pair only with owned cells. */
-static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, PetscReal *mumax, PetscLogDouble *npairs)
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, const unsigned char *wet, PetscReal *mumax, PetscLogDouble *npairs)
 {
   const PetscInt Nx = g->N[0], Nxy = g->N[0] * g->N[1];
   PetscInt       np = 0;
@@ -221,14 +227,15 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
     const PetscInt cA = g->active[a];
     const int      sA = a < g->nactive_owned ? 0 : 1;
     const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA];
+    const int      wA = wet[cA];
     const PetscInt run0[5] = {cA + 1, cA + Nx - 1, cA + Nxy - Nx - 1, cA + Nxy - 1, cA + Nxy + Nx - 1};
     const PetscInt runlen[5] = {1, 3, 3, 3, 3};
-    if (!sA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mumax, &np);
+    if (!sA && wA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mumax, &np);
     for (int r = 0; r < 5; r++) {
       PetscInt seg_set = -1, b0 = 0, b1 = 0;
       for (PetscInt c = run0[r]; c < run0[r] + runlen[r]; c++) {
         const PetscInt n = g->count[c];
-        if (!n) continue;
+        if (!n || !(wA | wet[c])) continue; /* two cells of walls only: nothing to exchange */
         const int sB = g->owner[c] == g->rank ? 0 : 1;
         if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
         const PetscInt s0 = g->start[c];
@@ -242,22 +249,31 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
   *npairs += (PetscLogDouble)np;
 }
 
-typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, PetscReal *, PetscLogDouble *);
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, const unsigned char *, PetscReal *, PetscLogDouble *);
 #define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mu, np); }
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, const unsigned char *wet, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, wet, mu, np); }
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
-  SPH_SWEEP(KT, 16) SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23)
+  SPH_SWEEP(KT, 16) SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23) \
+  SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37) SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) \
+  SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) \
+  SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
 #define SPH_SWEEP_ROW(KT) \
   {Sweep_##KT##_0, Sweep_##KT##_1, Sweep_##KT##_2, Sweep_##KT##_3, Sweep_##KT##_4, Sweep_##KT##_5, Sweep_##KT##_6, Sweep_##KT##_7, \
    Sweep_##KT##_8, Sweep_##KT##_9, Sweep_##KT##_10, Sweep_##KT##_11, Sweep_##KT##_12, Sweep_##KT##_13, Sweep_##KT##_14, Sweep_##KT##_15, \
-   Sweep_##KT##_16, Sweep_##KT##_17, Sweep_##KT##_18, Sweep_##KT##_19, Sweep_##KT##_20, Sweep_##KT##_21, Sweep_##KT##_22, Sweep_##KT##_23}
-static const SweepFn sweeps[2][24] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
+   Sweep_##KT##_16, Sweep_##KT##_17, Sweep_##KT##_18, Sweep_##KT##_19, Sweep_##KT##_20, Sweep_##KT##_21, Sweep_##KT##_22, Sweep_##KT##_23, \
+   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
+   Sweep_##KT##_32, Sweep_##KT##_33, Sweep_##KT##_34, Sweep_##KT##_35, Sweep_##KT##_36, Sweep_##KT##_37, Sweep_##KT##_38, Sweep_##KT##_39, \
+   Sweep_##KT##_40, Sweep_##KT##_41, Sweep_##KT##_42, Sweep_##KT##_43, Sweep_##KT##_44, Sweep_##KT##_45, Sweep_##KT##_46, Sweep_##KT##_47, \
+   Sweep_##KT##_48, Sweep_##KT##_49, Sweep_##KT##_50, Sweep_##KT##_51, Sweep_##KT##_52, Sweep_##KT##_53, Sweep_##KT##_54, Sweep_##KT##_55, \
+   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL}
+static const SweepFn sweeps[2][64] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
 
-PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2])
+
+PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscBool track_mu)
 {
   SweepConst C;
   SweepOut   out[2];
@@ -273,6 +289,12 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
     PetscCall(PetscArrayzero(out[s].drho, set[s].n));
     PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
+    for (PetscInt i = 0; i < set[s].n; i++) {
+      fl->ir[s][i] = 1.0 / set[s].rho[i];
+      fl->P[s][i]  = set[s].p[i] * fl->ir[s][i] * fl->ir[s][i];
+    }
+    out[s].P  = fl->P[s];
+    out[s].ir = fl->ir[s];
   }
   C.k        = fl->kernel;
   C.support2 = fl->kernel.support * fl->kernel.support;
@@ -290,6 +312,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   if (fl->nu > 0) flags |= SWEEP_LAM;
   if (fl->eps > 0) flags |= SWEEP_XSPH;
   if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
+  if (track_mu) flags |= SWEEP_MU;
   fl->mumax  = 0;
   fl->npairs = 0;
   {
@@ -302,7 +325,20 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       PetscCall(PetscMalloc1(fl->jlcap, &fl->jl));
     }
   }
-  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, &fl->mumax, &fl->npairs);
+  /* cells that hold fluid: a cell of walls only pairs with wet cells alone (walls skip walls) */
+  if (fl->wetcap < g->ncells) {
+    PetscCall(PetscFree(fl->wet));
+    fl->wetcap = g->ncells;
+    PetscCall(PetscCalloc1(fl->wetcap, &fl->wet));
+  }
+  for (PetscInt a = 0; a < g->nactive; a++) {
+    const PetscInt   c = g->active[a], s = a < g->nactive_owned ? 0 : 1;
+    const PetscInt  *k = set[s].kind + g->start[c];
+    unsigned char    w = 0;
+    for (PetscInt i = 0; i < g->count[c]; i++) w |= (k[i] == SPH_KIND_FLUID);
+    fl->wet[c] = w;
+  }
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->wet, &fl->mumax, &fl->npairs);
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));

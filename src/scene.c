@@ -34,14 +34,14 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(sc, sizeof(*sc)));
   sc->dp     = 0.01;
-  sc->layers = 2;
+  sc->layers = 0;
   sc->g[2]   = -9.81;
   PetscOptionsBegin(comm, NULL, "Scene options", NULL);
   PetscCall(PetscOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_size", "Open-top box tank, inner size Lx,Ly,Lz [m] (no tank if not given)", sc->tank_size, &sc->has_tank));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_origin", "Inner lower corner of the tank [m] (default 0,0,0)", sc->tank_origin, &set));
   PetscCheck(!set || sc->has_tank, comm, PETSC_ERR_ARG_WRONG, "-tank_origin given without -tank_size");
-  PetscCall(PetscOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-]", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
+  PetscCall(PetscOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-] (default 0: enough to fill the kernel support of the fluid next to a wall)", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-fluid_boxes", "Water blocks at rest: x0,y0,z0,x1,y1,z1 per block [m]", sc->fluid, &sc->nfluid));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-obstacle_boxes", "Fixed solid boxes made of boundary particles: x0,y0,z0,x1,y1,z1 per box [m]", sc->obstacle, &sc->nobstacle));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-gravity", "Gravity gx,gy,gz [m/s^2] (default 0,0,-9.81)", sc->g, &set));
@@ -49,7 +49,7 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-domain_hi", "Upper corner of the domain box [m] (default: everything plus 2h, and half the height above for splashes)", sc->domain_hi, &hi_set));
   PetscOptionsEnd();
   PetscCheck(sc->dp > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-dp must be positive [m], got %g", (double)sc->dp);
-  PetscCheck(sc->layers >= 1 && sc->layers <= 8, comm, PETSC_ERR_ARG_OUTOFRANGE, "-boundary_layers must be in [1, 8], got %" PetscInt_FMT, sc->layers);
+  PetscCheck(sc->layers >= 0 && sc->layers <= 8, comm, PETSC_ERR_ARG_OUTOFRANGE, "-boundary_layers must be in [0, 8] (0: automatic), got %" PetscInt_FMT, sc->layers);
   PetscCheck(sc->g[2] <= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-gravity: z is up, so gz must be <= 0 (got %g)", (double)sc->g[2]);
   PetscCheck(lo_set == hi_set, comm, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
   if (sc->has_tank)
@@ -118,6 +118,9 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
   IBox      outer, inner;
 
   PetscFunctionBeginUser;
+  /* A fluid particle dp/2 from a wall sees 2h - dp/2 into it: that many layers make its kernel whole,
+     without which the wall pulls the water next to it into a circulation. */
+  if (!sc->layers) sc->layers = PetscMax(1, (PetscInt)PetscCeilReal(support / sc->dp - 0.5 - 1e-9));
   if (sc->domain_lo[0] < sc->domain_hi[0]) PetscFunctionReturn(0); /* given by the user */
   for (int d = 0; d < 3; d++) { lo[d] = PETSC_MAX_REAL; hi[d] = -PETSC_MAX_REAL; }
   if (sc->has_tank) {

@@ -40,7 +40,7 @@ static inline SphPairSet OwnedSet(const SphFields *f)
 }
 
 /* Refresh the ghosts and run the pair sweep. */
-static PetscErrorCode Rates(SphSim *sim, const SphFields *f)
+static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu)
 {
   SphHalo   *h = &sim->halo;
   SphPairSet set[2];
@@ -49,7 +49,7 @@ static PetscErrorCode Rates(SphSim *sim, const SphFields *f)
   PetscCall(SphHaloUpdate(h, f));
   set[0] = OwnedSet(f);
   set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
-  PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set));
+  PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
   PetscFunctionReturn(0);
 }
 
@@ -202,7 +202,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
     PetscCall(SphParticlesGetFields(&sim->ps, &f));
     /* first evaluation, at t_n: also sets this step's dt */
-    PetscCall(Rates(sim, &f));
+    PetscCall(Rates(sim, &f, PETSC_TRUE));
     PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
     amax = 0;
     for (PetscInt i = 0; i < f.n; i++) {
@@ -234,7 +234,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     } else ts->dt = dtglob;
     if (ts->t + ts->dt > ts->max_time) ts->dt = PetscMax(ts->max_time - ts->t, 1e-3 * ts->dt);
     PetscCall(Predictor(sim, &f, ts->dt));
-    PetscCall(Rates(sim, &f));
+    PetscCall(Rates(sim, &f, PETSC_FALSE));
     PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid));
     ts->t += ts->dt;
     ts->step++;

@@ -163,7 +163,7 @@ int main(int argc, char **argv)
   PetscCall(SphHaloUpdate(&halo, &f));
   set[0] = (SphPairSet){f.n, f.x, f.v, f.rho, f.p, f.m, f.kind};
   set[1] = (SphPairSet){halo.ng, halo.x, halo.v, halo.rho, halo.p, halo.m, halo.kind};
-  PetscCall(SphFluidComputeRates(&fl, &grid, set));
+  PetscCall(SphFluidComputeRates(&fl, &grid, set, PETSC_TRUE));
 
   /* brute force over all particles for the owned ones */
   PetscCall(GatherAll(comm, &f, N, &G));

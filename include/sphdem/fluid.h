@@ -37,8 +37,11 @@ typedef struct {
   SphKernel        kernel;
   /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
   PetscReal       *acc[2], *drho[2], *xsph[2];
+  PetscReal       *P[2], *ir[2];  /* p / rho^2 and 1 / rho, per sweep */
   PetscInt         cap[2];
   PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */
+  unsigned char   *wet;        /* [ncells] the cell holds fluid (valid for active cells) */
+  PetscInt         wetcap;
   /* statistics of the last sweep (this rank) */
   PetscReal        mumax;  /* max |h v_ab . r_ab / (r^2 + eta^2)| for the acoustic limit */
   PetscLogDouble   npairs; /* pairs within the support */
@@ -52,8 +55,9 @@ PETSC_EXTERN PetscErrorCode SphFluidView(SphFluid *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphFluidDestroy(SphFluid *);
 /* Make room for the rates of set s with n particles. */
 PETSC_EXTERN PetscErrorCode SphFluidReserve(SphFluid *, PetscInt s, PetscInt n);
-/* The pair sweep: rates of every particle of set 0 from all its neighbours in sets 0 and 1. */
-PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2]);
+/* The pair sweep: rates of every particle of set 0 from all its neighbours in sets 0 and 1.
+   track_mu: also find max |mu| for the acoustic time-step limit (needed once per step). */
+PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2], PetscBool track_mu);
 
 /* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication. */
 static inline PetscReal SphFluidPressure(const SphFluid *fl, PetscReal rho)

@@ -25,7 +25,7 @@ typedef struct {
 } SphScene;
 
 PETSC_EXTERN PetscErrorCode SphSceneSetFromOptions(SphScene *, MPI_Comm);
-/* The domain box needs the kernel support (a margin of 2h around everything). */
+/* The domain box and the automatic number of wall layers need the kernel support 2h. */
 PETSC_EXTERN PetscErrorCode SphSceneSetDomain(SphScene *, PetscReal support, MPI_Comm);
 /* Create this rank's share of the particles (before the first decomposition: id modulo size),
    with the hydrostatic density of eq. 16 and the pressure of eq. 6. */

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Benchmark T1 of shared/bench/README.md, setting (b) paper-like (Wendland, h = 1.0 sqrt(3) dp,
+# symplectic), dp = 0.0085 (about 173,700 particles here), on 1 and 2 ranks, 60 steps each.
+# Prints particle-steps/s, pair interactions/s, peak memory per particle, the share of time per phase
+# (PETSc log events) and the 1-rank to 2-rank speed-up, against the targets of issue 2.
+# Usage: bash job_scripts/bench_t1.sh [extra sphdem options, e.g. -dp 0.011]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source job_scripts/env.sh
+[ -x build/sphdem ] || { cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null; cmake --build build -j 2; }
+STEPS=${STEPS:-60}
+tmp=$(mktemp -d)
+for np in 1 2; do
+  mpiexec -n $np build/sphdem -options_file examples/bench_t1/t1_paperlike.opts -ts_max_steps "$STEPS" \
+    -ts_monitor_interval 0 -out_none -log_view "$@" > "$tmp/np$np.log" 2>&1 || { cat "$tmp/np$np.log"; exit 1; }
+done
+python3 job_scripts/bench_report.py "$tmp/np1.log" "$tmp/np2.log"
+rm -rf "$tmp"

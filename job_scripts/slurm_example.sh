@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+#SBATCH --job-name=sphdem
+#SBATCH --ntasks=32
+#SBATCH --time=04:00:00
+#SBATCH --output=sphdem-%j.log
+# A Slurm batch job: sbatch job_scripts/slurm_example.sh examples/dam_break/dam_break.opts [options]
+# One MPI rank per core; sphdem decomposes the domain with METIS and rebalances as the water moves.
+set -euo pipefail
+OPTS=${1:-examples/dam_break/dam_break.opts}
+shift || true
+OUT=${OUT:-runs/$(basename "$OPTS" .opts)-$SLURM_JOB_ID}
+srun build/sphdem -options_file "$OPTS" -out_dir "$OUT" -log_view "$@"

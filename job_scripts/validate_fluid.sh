@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Fluid validation (issue 2), not part of ctest: the hydrostatic tank at dp = 5 mm for 1 s of
+# simulated time and the 3D dam break at dp = a/20, on 2 ranks; writes doc/figures/*.png and prints
+# each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|dam]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source job_scripts/env.sh
+[ -x build/sphdem ] || { cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null; cmake --build build -j 2; }
+NP=${NP:-2}
+OUT=${OUT:-output/validation}
+what=${1:-all}
+mkdir -p "$OUT" doc/figures
+if [ "$what" = all ] || [ "$what" = tank ]; then
+  mpiexec -n "$NP" build/sphdem -options_file examples/hydrostatic_tank/hydrostatic_tank.opts \
+    -out_dir "$OUT/hydrostatic_dp5" | tee "$OUT/hydrostatic_dp5.log" | grep -E "^(Scene|Run|Memory|step .*0000 )"
+  python3 examples/hydrostatic_tank/plot_pressure.py "$OUT/hydrostatic_dp5" --dp 0.005 \
+    --png doc/figures/hydrostatic_pressure_dp5.png
+fi
+if [ "$what" = all ] || [ "$what" = dam ]; then
+  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts \
+    -out_dir "$OUT/dam_break_dp5" | tee "$OUT/dam_break_dp5.log" | grep -E "^(Scene|Run|Memory)"
+  python3 examples/dam_break/plot_front.py "$OUT/dam_break_dp5" --a 0.1 --dp 0.005 \
+    --png doc/figures/dam_break_front.png
+fi
