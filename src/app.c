@@ -31,6 +31,12 @@ static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
   char     list[2048] = "";
 
   PetscFunctionBeginUser;
+  {
+    /* PETSc's own options that are read only at finalize */
+    const char *late[] = {"-options_left", "-malloc_dump", "-malloc_view", "-memory_view", "-log_view", "-log_view_memory", "-log_trace"};
+    PetscBool   has;
+    for (size_t k = 0; k < sizeof(late) / sizeof(late[0]); k++) PetscCall(PetscOptionsHasName(NULL, NULL, late[k], &has));
+  }
   PetscCall(PetscOptionsLeftGet(NULL, &N, &names, &values));
   for (PetscInt i = 0; i < N; i++) {
     PetscCall(PetscStrlcat(list, " -", sizeof(list)));

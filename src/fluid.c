@@ -125,7 +125,7 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 
 typedef struct {
   SphKernel k;
-  PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1, hc2;
+  PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1;
 } SweepConst;
 
 typedef struct {
@@ -198,9 +198,12 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       /* density diffusion between fluid particles */
       if (DD && (fi & (kb[j] == 0))) {
         PetscReal dab = rhoi - B->rho[j];
-        if (DD == 2) { /* minus the hydrostatic difference rho^H_j - rho^H_i, eq. 6 inverted to 2nd order */
+        if (DD == 2) {
+          /* minus the hydrostatic difference rho^H_j - rho^H_i from eq. 6 inverted, to first order:
+             it must be odd in r_ab so that the pair gives both particles the same term with opposite
+             signs whichever comes first (the next order is 0.5 % of it at 2h) */
           const PetscReal y = -(C->gB[0] * dx + C->gB[1] * dy + C->gB[2] * dz);
-          dab += C->rho0 * y * (C->hc1 + C->hc2 * y);
+          dab += C->rho0 * C->hc1 * y;
         }
         dri += C->dd2 * dab * F * mj * irb[j];
         drj -= C->dd2 * dab * F * mi * iri;
@@ -307,7 +310,6 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.rho0     = fl->rho0;
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
   C.hc1 = 1.0 / fl->gamma;
-  C.hc2 = (1.0 - fl->gamma) / (2.0 * fl->gamma * fl->gamma);
   if (fl->alpha > 0) flags |= SWEEP_AV;
   if (fl->nu > 0) flags |= SWEEP_LAM;
   if (fl->eps > 0) flags |= SWEEP_XSPH;

@@ -67,7 +67,7 @@ PetscErrorCode SphIOSetFromOptions(SphIO io)
   PetscFunctionBeginUser;
   PetscOptionsBegin(io->comm, NULL, "Output options", NULL);
   PetscCall(PetscOptionsString("-out_dir", "Output directory, created if missing (default output)", "SphIOSetFromOptions", io->dir, io->dir, sizeof(io->dir), NULL));
-  PetscCall(PetscOptionsReal("-out_interval", "Simulated time between particle outputs, s (default 0.01; 0: first state and forced writes only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
+  PetscCall(PetscOptionsReal("-out_interval", "Simulated time between particle outputs [s] (default 0.01; 0: the first and the last state only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
   PetscCall(PetscOptionsBool("-out_none", "Write no output at all: no directory, HDF5, XDMF or CSV (default false)", "SphIOSetFromOptions", io->none, &io->none, NULL));
   PetscOptionsEnd();
   PetscCheck(io->interval >= 0, io->comm, PETSC_ERR_ARG_OUTOFRANGE, "-out_interval must be >= 0 (got %g)", (double)io->interval);

@@ -70,9 +70,10 @@ set_tests_properties(scene_ranks_agree_repartition_check PROPERTIES
                      FIXTURES_REQUIRED "scene_ranks_agree_repartition;scene_ranks_agree_molteni_ref" TIMEOUT 60)
 
 # ---------------------------------------------------------------------------------------------------
-# hydrostatic_coarse: examples/hydrostatic_tank at dp = 0.01 m (5262 particles, about 550 adaptive
-# steps to 0.1 s) on 2 ranks, an output every 0.005 s for the time average of the pressure. The
-# tolerances are check_hydrostatic.py's defaults, printed with what was measured.
+# hydrostatic_coarse: examples/hydrostatic_tank at dp = 0.01 m (2730 fluid particles, about 550
+# adaptive steps to 0.1 s: 30-90 s on 2 shared cores) on 2 ranks, an output every 0.005 s for the
+# time average of the pressure. The tolerances are check_hydrostatic.py's defaults, printed with
+# what was measured.
 sphdem_scene_clean(hydrostatic_coarse)
 sphdem_scene_run(hydrostatic_coarse run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
                  -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20)

@@ -17,7 +17,7 @@ typedef struct _n_SphIO *SphIO;
 
 PETSC_EXTERN PetscErrorCode SphIOCreate(MPI_Comm, SphIO *);
 /* Options: -out_dir (directory, default "output"), -out_interval (s of simulated time, default 0.01;
-   0 writes only the first and last states), -out_none (write nothing) */
+   0: the first state and the final one, which the time loop always writes), -out_none (write nothing) */
 PETSC_EXTERN PetscErrorCode SphIOSetFromOptions(SphIO);
 /* Creates the directory (rank 0, error on every rank if that fails), opens diagnostics.csv. */
 PETSC_EXTERN PetscErrorCode SphIOSetUp(SphIO);
