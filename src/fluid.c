@@ -79,9 +79,10 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
   PetscFunctionBeginUser;
   for (int s = 0; s < 2; s++) {
     PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
+    PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
     fl->cap[s] = 0;
   }
-  PetscCall(PetscFree(fl->jl));
+  PetscCall(PetscFree2(fl->jl, fl->mk));
   PetscCall(PetscFree(fl->wet));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
@@ -92,8 +93,10 @@ PetscErrorCode SphFluidReserve(SphFluid *fl, PetscInt s, PetscInt n)
   PetscFunctionBeginUser;
   if (n <= fl->cap[s] && fl->acc[s]) PetscFunctionReturn(0);
   PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
+  PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
   fl->cap[s] = (PetscInt)(1.1 * n) + 16;
   PetscCall(PetscMalloc5(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s], fl->cap[s], &fl->P[s], fl->cap[s], &fl->ir[s]));
+  PetscCall(PetscMalloc3(fl->cap[s], &fl->xf[s], fl->cap[s], &fl->yf[s], fl->cap[s], &fl->zf[s]));
   PetscFunctionReturn(0);
 }
 
@@ -126,18 +129,20 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 typedef struct {
   SphKernel k;
   PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1;
+  float     support2f;
 } SweepConst;
 
 typedef struct {
   PetscReal *acc, *drho, *xsph;
   const PetscReal *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
+  const float     *xf, *yf, *zf; /* coordinates in single precision, one array each, for the filter */
 } SweepOut;
 
 /* Pairs of particle i of set A with particles [b0, b1) of set B (j > i when both are the same cell).
    Two passes per i: a branch-free distance filter that lists the neighbours, then the pair terms over
    that dense list; most candidates of a 27-cell stencil are out of range, and a mispredicted branch
    per candidate would cost more than the filter itself. */
-static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscInt *restrict jl, PetscReal *mumax, PetscInt *npairs)
+static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
   const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU;
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict Pb = oB->P, *restrict irb = oB->ir, *restrict mb = B->m;
@@ -149,22 +154,28 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   for (PetscInt i = a0; i < a1; i++) {
     const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
     const int       fi = A->kind[i] == 0;
+    const float     xf = oA->xf[i], yf = oA->yf[i], zf = oA->zf[i];
+    const PetscInt  jb = self ? i + 1 : b0, len = b1 - jb;
+    const float *restrict Xb = oB->xf + jb, *restrict Yb = oB->yf + jb, *restrict Zb = oB->zf + jb;
     PetscInt        nh = 0;
-    for (PetscInt j = self ? i + 1 : b0; j < b1; j++) {
-      const PetscReal dx = xi - xb[3 * j], dy = yi - xb[3 * j + 1], dz = zi - xb[3 * j + 2];
-      const PetscReal r2 = dx * dx + dy * dy + dz * dz;
-      jl[nh] = j;
-      nh += (r2 < C->support2) & (fi | (kb[j] == 0)); /* two boundary particles exchange nothing */
+    /* single-precision filter over contiguous coordinates (vectorised), slightly generous; the
+       exact test in double follows, so the pairs are exactly those within 2h */
+    for (PetscInt k = 0; k < len; k++) {
+      const float dx = xf - Xb[k], dy = yf - Yb[k], dz = zf - Zb[k];
+      mk[k] = (dx * dx + dy * dy + dz * dz) < C->support2f;
     }
+    if (fi) for (PetscInt k = 0; k < len; k++) { jl[nh] = jb + k; nh += mk[k]; }
+    else for (PetscInt k = 0; k < len; k++) { jl[nh] = jb + k; nh += mk[k] & (kb[jb + k] == 0); } /* two boundary particles exchange nothing */
     if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;
-    np += nh;
     for (PetscInt h = 0; h < nh; h++) {
       const PetscInt  j  = jl[h];
       const PetscReal dx = xi - xb[3 * j], dy = yi - xb[3 * j + 1], dz = zi - xb[3 * j + 2];
       const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= C->support2) continue;
+      np++;
       const PetscReal r = PetscSqrtReal(r2), F = SphKernelF(&C->k, (SphKernelType)KT, r);
       const PetscReal du = ui - vb[3 * j], dv = vi - vb[3 * j + 1], dw = wi - vb[3 * j + 2];
       const PetscReal vdr = du * dx + dv * dy + dw * dz;
@@ -222,7 +233,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
 /* Every cell A visits itself and the forward half of its neighbours, as 5 runs of cells along x:
    (+1,0,0), (-1..1,+1,0) and (-1..1,dy,+1) for dy = -1, 0, 1. Cells of a run that hold consecutive
    ranges of the same set are swept as one range. Ghost cells pair only with owned cells. */
-static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, const unsigned char *wet, PetscReal *mumax, PetscLogDouble *npairs)
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, int *mk, const unsigned char *wet, PetscReal *mumax, PetscLogDouble *npairs)
 {
   const PetscInt Nx = g->N[0], Nxy = g->N[0] * g->N[1];
   PetscInt       np = 0;
@@ -233,7 +244,7 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
     const int      wA = wet[cA];
     const PetscInt run0[5] = {cA + 1, cA + Nx - 1, cA + Nxy - Nx - 1, cA + Nxy - 1, cA + Nxy + Nx - 1};
     const PetscInt runlen[5] = {1, 3, 3, 3, 3};
-    if (!sA && wA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mumax, &np);
+    if (!sA && wA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mk, mumax, &np);
     for (int r = 0; r < 5; r++) {
       PetscInt seg_set = -1, b0 = 0, b1 = 0;
       for (PetscInt c = run0[r]; c < run0[r] + runlen[r]; c++) {
@@ -243,18 +254,18 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
         if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
         const PetscInt s0 = g->start[c];
         if (sB == seg_set && s0 == b1) { b1 += n; continue; }
-        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mumax, &np);
+        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
         seg_set = sB; b0 = s0; b1 = s0 + n;
       }
-      if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mumax, &np);
+      if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
     }
   }
   *npairs += (PetscLogDouble)np;
 }
 
-typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, const unsigned char *, PetscReal *, PetscLogDouble *);
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const unsigned char *, PetscReal *, PetscLogDouble *);
 #define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, const unsigned char *wet, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, wet, mu, np); }
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const unsigned char *wet, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, wet, mu, np); }
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
@@ -296,11 +307,20 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       fl->ir[s][i] = 1.0 / set[s].rho[i];
       fl->P[s][i]  = set[s].p[i] * fl->ir[s][i] * fl->ir[s][i];
     }
+    for (PetscInt i = 0; i < set[s].n; i++) {
+      fl->xf[s][i] = (float)set[s].x[3 * i];
+      fl->yf[s][i] = (float)set[s].x[3 * i + 1];
+      fl->zf[s][i] = (float)set[s].x[3 * i + 2];
+    }
     out[s].P  = fl->P[s];
     out[s].ir = fl->ir[s];
+    out[s].xf = fl->xf[s];
+    out[s].yf = fl->yf[s];
+    out[s].zf = fl->zf[s];
   }
   C.k        = fl->kernel;
   C.support2 = fl->kernel.support * fl->kernel.support;
+  C.support2f = (float)(C.support2 * (1.0 + 1e-4));
   C.h        = fl->h;
   C.eta2     = fl->eta2;
   C.alphac0  = fl->alpha * fl->c0;
@@ -322,9 +342,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     PetscInt maxc = 1;
     for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
     if (3 * maxc > fl->jlcap) {
-      PetscCall(PetscFree(fl->jl));
+      PetscCall(PetscFree2(fl->jl, fl->mk));
       fl->jlcap = 3 * maxc + 64;
-      PetscCall(PetscMalloc1(fl->jlcap, &fl->jl));
+      PetscCall(PetscMalloc2(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk));
     }
   }
   /* cells that hold fluid: a cell of walls only pairs with wet cells alone (walls skip walls) */
@@ -340,7 +360,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     for (PetscInt i = 0; i < g->count[c]; i++) w |= (k[i] == SPH_KIND_FLUID);
     fl->wet[c] = w;
   }
-  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->wet, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->wet, &fl->mumax, &fl->npairs);
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));

@@ -38,8 +38,10 @@ typedef struct {
   /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
   PetscReal       *acc[2], *drho[2], *xsph[2];
   PetscReal       *P[2], *ir[2];  /* p / rho^2 and 1 / rho, per sweep */
+  float           *xf[2], *yf[2], *zf[2]; /* single-precision coordinates for the distance filter */
   PetscInt         cap[2];
   PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */
+  int             *mk;         /* filter mask scratch */
   unsigned char   *wet;        /* [ncells] the cell holds fluid (valid for active cells) */
   PetscInt         wetcap;
   /* statistics of the last sweep (this rank) */

@@ -1,0 +1,331 @@
+#include <sphdem/body.h>
+#include <sphdem/stl.h>
+
+const char *const SphBodyShapes[] = {"sphere", "box", "cylinder", "mesh", "SphBodyShape", "SPH_BODY_", NULL};
+static const char *const DofNames[6] = {"x", "y", "z", "rx", "ry", "rz"};
+
+/* ---------------------------------------------------------------------------------------------
+   3x3 (row-major) and quaternion (w, x, y, z) helpers. */
+static void MatMul(const PetscReal A[9], const PetscReal B[9], PetscReal C[9])
+{
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+}
+
+/* R A R^T */
+static void Rotate(const PetscReal R[9], const PetscReal A[9], PetscReal C[9])
+{
+  PetscReal RA[9], Rt[9];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) Rt[3 * i + j] = R[3 * j + i];
+  MatMul(R, A, RA);
+  MatMul(RA, Rt, C);
+  /* exactly symmetric, so that the reduced solve and the energies see one tensor */
+  for (int i = 0; i < 3; i++)
+    for (int j = i + 1; j < 3; j++) C[3 * i + j] = C[3 * j + i] = 0.5 * (C[3 * i + j] + C[3 * j + i]);
+}
+
+static void MatVec(const PetscReal A[9], const PetscReal x[3], PetscReal y[3])
+{
+  for (int i = 0; i < 3; i++) y[i] = A[3 * i] * x[0] + A[3 * i + 1] * x[1] + A[3 * i + 2] * x[2];
+}
+
+static PetscReal Det3(const PetscReal A[9])
+{
+  return A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+}
+
+static PetscErrorCode Inverse3(const PetscReal A[9], PetscReal B[9])
+{
+  const PetscReal det = Det3(A);
+
+  PetscFunctionBeginUser;
+  PetscCheck(det > 0 && PetscIsNormalReal(det), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "The inertia tensor is singular or not positive definite (determinant %g)", (double)det);
+  B[0] = (A[4] * A[8] - A[5] * A[7]) / det;
+  B[1] = (A[2] * A[7] - A[1] * A[8]) / det;
+  B[2] = (A[1] * A[5] - A[2] * A[4]) / det;
+  B[3] = (A[5] * A[6] - A[3] * A[8]) / det;
+  B[4] = (A[0] * A[8] - A[2] * A[6]) / det;
+  B[5] = (A[2] * A[3] - A[0] * A[5]) / det;
+  B[6] = (A[3] * A[7] - A[4] * A[6]) / det;
+  B[7] = (A[1] * A[6] - A[0] * A[7]) / det;
+  B[8] = (A[0] * A[4] - A[1] * A[3]) / det;
+  PetscFunctionReturn(0);
+}
+
+/* Eigenvalues (ascending) and eigenvectors (columns, right-handed) of a symmetric 3x3 matrix by
+   cyclic Jacobi rotations. */
+static void SymEigen(const PetscReal A0[9], PetscReal lam[3], PetscReal V[9])
+{
+  PetscReal A[9];
+  for (int k = 0; k < 9; k++) { A[k] = A0[k]; V[k] = (k % 4 == 0); }
+  for (int sweep = 0; sweep < 50; sweep++) {
+    const PetscReal off = A[1] * A[1] + A[2] * A[2] + A[5] * A[5], diag = A[0] * A[0] + A[4] * A[4] + A[8] * A[8];
+    if (off <= 1e-32 * diag || off == 0) break;
+    for (int p = 0; p < 2; p++)
+      for (int r = p + 1; r < 3; r++) {
+        const PetscReal apr = A[3 * p + r];
+        PetscReal       th, t, c, s;
+        if (apr == 0) continue;
+        th = (A[3 * r + r] - A[3 * p + p]) / (2 * apr);
+        t  = (th >= 0 ? 1.0 : -1.0) / (PetscAbsReal(th) + PetscSqrtReal(th * th + 1));
+        c  = 1 / PetscSqrtReal(t * t + 1);
+        s  = t * c;
+        /* A <- G^T A G with G the rotation in the (p, r) plane; V <- V G */
+        for (int k = 0; k < 3; k++) {
+          const PetscReal akp = A[3 * k + p], akr = A[3 * k + r];
+          A[3 * k + p] = c * akp - s * akr;
+          A[3 * k + r] = s * akp + c * akr;
+        }
+        for (int k = 0; k < 3; k++) {
+          const PetscReal apk = A[3 * p + k], ark = A[3 * r + k];
+          A[3 * p + k] = c * apk - s * ark;
+          A[3 * r + k] = s * apk + c * ark;
+        }
+        for (int k = 0; k < 3; k++) {
+          const PetscReal vkp = V[3 * k + p], vkr = V[3 * k + r];
+          V[3 * k + p] = c * vkp - s * vkr;
+          V[3 * k + r] = s * vkp + c * vkr;
+        }
+      }
+  }
+  for (int k = 0; k < 3; k++) lam[k] = A[4 * k];
+  for (int i = 0; i < 2; i++) /* sort ascending, columns along */
+    for (int j = 0; j < 2 - i; j++)
+      if (lam[j] > lam[j + 1]) {
+        const PetscReal tl = lam[j];
+        lam[j] = lam[j + 1];
+        lam[j + 1] = tl;
+        for (int k = 0; k < 3; k++) {
+          const PetscReal tv = V[3 * k + j];
+          V[3 * k + j]     = V[3 * k + j + 1];
+          V[3 * k + j + 1] = tv;
+        }
+      }
+  if (Det3(V) < 0)
+    for (int k = 0; k < 3; k++) V[3 * k + 2] = -V[3 * k + 2];
+}
+
+static void QuatToR(const PetscReal q[4], PetscReal R[9])
+{
+  const PetscReal w = q[0], x = q[1], y = q[2], z = q[3];
+  R[0] = 1 - 2 * (y * y + z * z);
+  R[1] = 2 * (x * y - w * z);
+  R[2] = 2 * (x * z + w * y);
+  R[3] = 2 * (x * y + w * z);
+  R[4] = 1 - 2 * (x * x + z * z);
+  R[5] = 2 * (y * z - w * x);
+  R[6] = 2 * (x * z - w * y);
+  R[7] = 2 * (y * z + w * x);
+  R[8] = 1 - 2 * (x * x + y * y);
+}
+
+static void QuatNormalise(PetscReal q[4])
+{
+  const PetscReal n = PetscSqrtReal(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int k = 0; k < 4; k++) q[k] /= n;
+}
+
+/* p = exp(h w) q: q turned by the angle h |w| about the world axis w / |w| (left product, since w is
+   world frame), normalised. */
+static void QuatExp(const PetscReal w[3], PetscReal h, const PetscReal q[4], PetscReal p[4])
+{
+  const PetscReal wn = PetscSqrtReal(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  PetscReal       a[4];
+
+  if (wn == 0) {
+    for (int k = 0; k < 4; k++) p[k] = q[k];
+    return;
+  }
+  a[0] = PetscCosReal(0.5 * h * wn);
+  {
+    const PetscReal s = PetscSinReal(0.5 * h * wn) / wn;
+    for (int d = 0; d < 3; d++) a[1 + d] = s * w[d];
+  }
+  p[0] = a[0] * q[0] - a[1] * q[1] - a[2] * q[2] - a[3] * q[3];
+  p[1] = a[0] * q[1] + a[1] * q[0] + a[2] * q[3] - a[3] * q[2];
+  p[2] = a[0] * q[2] - a[1] * q[3] + a[2] * q[0] + a[3] * q[1];
+  p[3] = a[0] * q[3] + a[1] * q[2] - a[2] * q[1] + a[3] * q[0];
+  QuatNormalise(p);
+}
+
+void SphBodyWorldInertia(const SphBody *b, PetscReal Iw[9])
+{
+  Rotate(b->R, b->Ib, Iw);
+}
+
+/* w from L at the current orientation: w = I_w^-1 L with I_w = R Ib R^T. Advancing L in the world
+   frame (dL/dt = T) and recovering w this way is eq. 9 with Euler's equations implied: in the body
+   frame d(Ib wb)/dt + wb x Ib wb = R^T T is the same law, so no gyroscopic term is integrated.
+   With fixed rotations the constraint torque lies along the fixed world axes c: w_c = wfix_c is
+   imposed, the free rows f of I_w w = L are solved for w_f, and L_c takes what the constraint
+   gives, L_c = (I_w w)_c. */
+static void SolveOmega(SphBody *b)
+{
+  PetscReal Iw[9];
+  PetscInt  f[3], nf = 0;
+
+  for (int d = 0; d < 3; d++)
+    if (!b->fixed[3 + d]) f[nf++] = d;
+  if (nf == 3) {
+    PetscReal Iinv[9];
+    Rotate(b->R, b->Ibinv, Iinv);
+    MatVec(Iinv, b->L, b->w);
+    return;
+  }
+  Rotate(b->R, b->Ib, Iw);
+  for (int d = 0; d < 3; d++)
+    if (b->fixed[3 + d]) b->w[d] = b->wfix[d];
+  if (nf) {
+    PetscReal A[9], r[3];
+    for (PetscInt i = 0; i < nf; i++) {
+      r[i] = b->L[f[i]];
+      for (int c = 0; c < 3; c++)
+        if (b->fixed[3 + c]) r[i] -= Iw[3 * f[i] + c] * b->wfix[c];
+      for (PetscInt j = 0; j < nf; j++) A[3 * i + j] = Iw[3 * f[i] + f[j]];
+    }
+    if (nf == 1) b->w[f[0]] = r[0] / A[0];
+    else { /* 2x2, positive definite */
+      const PetscReal det = A[0] * A[4] - A[1] * A[3];
+      b->w[f[0]] = (A[4] * r[0] - A[1] * r[1]) / det;
+      b->w[f[1]] = (A[0] * r[1] - A[3] * r[0]) / det;
+    }
+  }
+  for (int c = 0; c < 3; c++)
+    if (b->fixed[3 + c]) b->L[c] = Iw[3 * c] * b->w[0] + Iw[3 * c + 1] * b->w[1] + Iw[3 * c + 2] * b->w[2];
+}
+
+/* L from w (setting the state): L = I_w w, and the fixed dofs take their kept values. */
+static void SetMomentum(SphBody *b)
+{
+  PetscReal Iw[9];
+
+  for (int d = 0; d < 3; d++) {
+    if (b->fixed[d]) b->v[d] = b->vfix[d];
+    if (b->fixed[3 + d]) b->w[d] = b->wfix[d];
+  }
+  Rotate(b->R, b->Ib, Iw);
+  MatVec(Iw, b->w, b->L);
+}
+
+/* ---------------------------------------------------------------------------------------------
+   Shapes and mass properties. */
+static PetscErrorCode Reset(SphBody *b, SphBodyShape shape)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SphBodyDestroy(b));
+  PetscCall(PetscMemzero(b, sizeof(*b)));
+  b->shape = shape;
+  b->q[0]  = 1;
+  QuatToR(b->q, b->R);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetSphere(SphBody *b, PetscReal radius)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(radius > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Sphere radius must be positive [m], got %g", (double)radius);
+  PetscCall(Reset(b, SPH_BODY_SPHERE));
+  b->radius = radius;
+  b->volume = 4.0 / 3.0 * PETSC_PI * radius * radius * radius;
+  b->J[0] = b->J[4] = b->J[8] = 0.4 * b->volume * radius * radius;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetBox(SphBody *b, const PetscReal size[3])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Box edge lengths must be positive [m], got %g x %g x %g", (double)size[0], (double)size[1], (double)size[2]);
+  PetscCall(Reset(b, SPH_BODY_BOX));
+  for (int d = 0; d < 3; d++) b->size[d] = size[d];
+  b->volume = size[0] * size[1] * size[2];
+  b->J[0]   = b->volume * (size[1] * size[1] + size[2] * size[2]) / 12.0;
+  b->J[4]   = b->volume * (size[0] * size[0] + size[2] * size[2]) / 12.0;
+  b->J[8]   = b->volume * (size[0] * size[0] + size[1] * size[1]) / 12.0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetCylinder(SphBody *b, PetscReal radius, PetscReal length)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(radius > 0 && length > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Cylinder radius and length must be positive [m], got %g and %g", (double)radius, (double)length);
+  PetscCall(Reset(b, SPH_BODY_CYLINDER));
+  b->radius = radius;
+  b->length = length;
+  b->volume = PETSC_PI * radius * radius * length;
+  b->J[0] = b->J[4] = b->volume * (3 * radius * radius + length * length) / 12.0;
+  b->J[8] = 0.5 * b->volume * radius * radius;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetMesh(SphBody *b, PetscInt ntri, const PetscReal xyz[])
+{
+  PetscBool closed;
+  char      why[512];
+  PetscBool flip;
+  PetscReal p0[3] = {0, 0, 0}, lo[3], hi[3], V = 0, S1[3] = {0, 0, 0}, S2[9] = {0}, c[3], C[9], tr, diam2 = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphMeshCheckClosed(ntri, xyz, &closed, why, sizeof(why)));
+  PetscCheck(closed, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Body mesh of %" PetscInt_FMT " triangles is not a closed, consistently oriented surface: %s", ntri, why);
+  PetscCall(Reset(b, SPH_BODY_MESH));
+  /* integrate about the mean corner, not the file's origin, so that a mesh far from its origin
+     keeps its digits */
+  for (int d = 0; d < 3; d++) { lo[d] = PETSC_MAX_REAL; hi[d] = -PETSC_MAX_REAL; }
+  for (PetscInt i = 0; i < 3 * ntri; i++)
+    for (int d = 0; d < 3; d++) {
+      p0[d] += xyz[3 * i + d];
+      lo[d] = PetscMin(lo[d], xyz[3 * i + d]);
+      hi[d] = PetscMax(hi[d], xyz[3 * i + d]);
+    }
+  for (int d = 0; d < 3; d++) {
+    p0[d] /= 3 * ntri;
+    diam2 += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+  }
+  /* Divergence theorem over the tetrahedra (p0, a, b, c), signed by orientation (Tonon 2004): with
+     corners a, b, c relative to p0 and D = a . (b x c) = 6 V_tet,
+       V = sum D/6,  int x dV = sum D/24 (a + b + c),
+       int x x^T dV = sum D/120 (a a^T + b b^T + c c^T + s s^T),  s = a + b + c. */
+  for (PetscInt t = 0; t < ntri; t++) {
+    PetscReal a[3], e[3], f[3], s[3], D;
+    for (int d = 0; d < 3; d++) {
+      a[d] = xyz[9 * t + d] - p0[d];
+      e[d] = xyz[9 * t + 3 + d] - p0[d];
+      f[d] = xyz[9 * t + 6 + d] - p0[d];
+      s[d] = a[d] + e[d] + f[d];
+    }
+    D = a[0] * (e[1] * f[2] - e[2] * f[1]) - a[1] * (e[0] * f[2] - e[2] * f[0]) + a[2] * (e[0] * f[1] - e[1] * f[0]);
+    V += D / 6.0;
+    for (int i = 0; i < 3; i++) {
+      S1[i] += D / 24.0 * s[i];
+      for (int j = 0; j < 3; j++) S2[3 * i + j] += D / 120.0 * (a[i] * a[j] + e[i] * e[j] + f[i] * f[j] + s[i] * s[j]);
+    }
+  }
+  PetscCheck(PetscAbsReal(V) > 1e-12 * diam2 * PetscSqrtReal(diam2), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Body mesh of %" PetscInt_FMT " triangles encloses no volume (%g m^3 in a bounding box of diagonal %g m)", ntri, (double)V, (double)PetscSqrtReal(diam2));
+  flip = V < 0;
+  if (flip) { /* inward normals: every integral changes sign with the orientation */
+    PetscCall(PetscInfo(NULL, "Body mesh has inward normals (signed volume %g m^3): turned outward\n", (double)V));
+    V = -V;
+    for (int i = 0; i < 3; i++) S1[i] = -S1[i];
+    for (int k = 0; k < 9; k++) S2[k] = -S2[k];
+  }
+  for (int i = 0; i < 3; i++) c[i] = S1[i] / V;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) C[3 * i + j] = S2[3 * i + j] - V * c[i] * c[j]; /* about the centre of mass */
+  tr = C[0] + C[4] + C[8];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) b->J[3 * i + j] = (i == j ? tr : 0) - C[3 * i + j];
+  for (int i = 0; i < 3; i++)
+    for (int j = i + 1; j < 3; j++) b->J[3 * i + j] = b->J[3 * j + i] = 0.5 * (b->J[3 * i + j] + b->J[3 * j + i]);
+  b->volume = V;
+  for (int d = 0; d < 3; d++) b->origin[d] = b->x[d] = p0[d] + c[d];
+  /* keep the surface in the body frame, outward */
+  b->ntri = ntri;
+  PetscCall(PetscMalloc1(9 * (size_t)ntri, &b->tri));
+  for (PetscInt t = 0; t < ntri; t++)
+    for (int k = 0; k < 3; k++) {
+      const int src = flip ? (3 - k) % 3 : k;
+      for (int d = 0; d < 3; d++) b->tri[9 * t + 3 * k + d] = xyz[9 * t + 3 * src + d] - b->origin[d];
+    }
+  PetscFunctionReturn(0);
+}
