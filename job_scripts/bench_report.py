@@ -27,8 +27,37 @@ def parse(path):
     return r
 
 
+def plot(runs, png):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8))
+    labels = ["DualSPHysics 5.4\n(2 threads)", "sphdem\n1 rank", "sphdem\n2 ranks"]
+    vals = [TARGET_PS, runs[0]["ps"], runs[1]["ps"]]
+    a1.bar(labels, vals, color=["0.6", "C0", "C1"])
+    for k, v in enumerate(vals):
+        a1.text(k, v, f"{v / 1e3:.0f}k", ha="center", va="bottom", fontsize=8)
+    a1.set_ylabel("particle-steps / s")
+    a1.set_title(f"T1 (b), {runs[1]['N']} particles", fontsize=9)
+    ev = runs[1]["events"]
+    keys = [k for k in sorted(ev, key=lambda k: -ev[k]) if k != "SphSetup" and ev[k] > 0.005 * runs[1]["wall"]]
+    a2.barh([k[3:] for k in keys], [100 * ev[k] / runs[1]["wall"] for k in keys], color="C1")
+    a2.invert_yaxis()
+    a2.set_xlabel("% of the loop time (2 ranks)")
+    a2.set_title(f"phases; memory {runs[1]['bpp_run']} B/particle above start-up", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+    print("wrote", png)
+
+
 def main():
-    runs = [parse(p) for p in sys.argv[1:]]
+    png = None
+    args = sys.argv[1:]
+    if "--png" in args:
+        k = args.index("--png")
+        png = args[k + 1]
+        del args[k:k + 2]
+    runs = [parse(p) for p in args]
     for np_, r in zip((1, 2), runs):
         print(f"--- {np_} rank(s): {r['N']} particles, {r['steps']} steps, {r['wall']:.2f} s in the loop")
         print(f"  particle-steps/s      {r['ps']:12.4g}   (per force evaluation {2 * r['ps']:.4g})")
@@ -48,6 +77,8 @@ def main():
         b = runs[1]["bpp_run"]
         print(f"--- target: <= {TARGET_MEM:.0f} bytes/particle (peak above start-up, 2 ranks): {b} -> {'PASS' if b <= TARGET_MEM else 'FAIL'}"
               f"; whole process incl. MPI/PETSc libraries: {runs[1]['bpp_tot']} B/particle")
+        if png:
+            plot(runs, png)
 
 
 if __name__ == "__main__":

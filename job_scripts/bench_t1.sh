@@ -14,5 +14,6 @@ for np in 1 2; do
   mpiexec -n $np build/sphdem -options_file examples/bench_t1/t1_paperlike.opts -ts_max_steps "$STEPS" \
     -ts_monitor_interval 0 -out_none -log_view "$@" > "$tmp/np$np.log" 2>&1 || { cat "$tmp/np$np.log"; exit 1; }
 done
-python3 job_scripts/bench_report.py "$tmp/np1.log" "$tmp/np2.log"
+mkdir -p doc/figures
+python3 job_scripts/bench_report.py "$tmp/np1.log" "$tmp/np2.log" --png "${PNG:-doc/figures/bench_t1.png}"
 rm -rf "$tmp"

@@ -282,7 +282,8 @@ PetscErrorCode SphBodySetMesh(SphBody *b, PetscInt ntri, const PetscReal xyz[])
     p0[d] /= 3 * ntri;
     diam2 += (hi[d] - lo[d]) * (hi[d] - lo[d]);
   }
-  /* Divergence theorem over the tetrahedra (p0, a, b, c), signed by orientation (Tonon 2004): with
+  /* Divergence theorem over the tetrahedra (p0, a, b, c), signed by orientation (Tonon 2004, J. Math.
+     Stat. 1: the moments of a tetrahedron from its corners): with
      corners a, b, c relative to p0 and D = a . (b x c) = 6 V_tet,
        V = sum D/6,  int x dV = sum D/24 (a + b + c),
        int x x^T dV = sum D/120 (a a^T + b b^T + c c^T + s s^T),  s = a + b + c. */
@@ -327,5 +328,251 @@ PetscErrorCode SphBodySetMesh(SphBody *b, PetscInt ntri, const PetscReal xyz[])
       const int src = flip ? (3 - k) % 3 : k;
       for (int d = 0; d < 3; d++) b->tri[9 * t + 3 * k + d] = xyz[9 * t + 3 * src + d] - b->origin[d];
     }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetSTL(SphBody *b, MPI_Comm comm, const char path[])
+{
+  PetscInt   ntri;
+  PetscReal *xyz;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphSTLRead(comm, path, &ntri, &xyz));
+  PetscCall(SphBodySetMesh(b, ntri, xyz));
+  PetscCall(PetscFree(xyz));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetMassProperties(SphBody *b, PetscReal density)
+{
+  PetscFunctionBeginUser;
+  b->density = density;
+  b->mass    = density * b->volume;
+  for (int k = 0; k < 9; k++) b->Ib[k] = density * b->J[k];
+  PetscCall(Inverse3(b->Ib, b->Ibinv));
+  SymEigen(b->Ib, b->Ip, b->axes);
+  SetMomentum(b);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetDensity(SphBody *b, PetscReal density)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(b->volume > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Set the body's shape before its density");
+  PetscCheck(density > 0 && PetscIsNormalReal(density), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body density must be positive [kg/m^3], got %g", (double)density);
+  PetscCall(SetMassProperties(b, density));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetMass(SphBody *b, PetscReal mass)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(b->volume > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Set the body's shape before its mass");
+  PetscCheck(mass > 0 && PetscIsNormalReal(mass), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body mass must be positive [kg], got %g", (double)mass);
+  PetscCall(SetMassProperties(b, mass / b->volume));
+  b->mass = mass; /* as given, not rounded through the density */
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetState(SphBody *b, const PetscReal x[3], const PetscReal q[4], const PetscReal v[3], const PetscReal w[3])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(b->mass > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Set the body's density or mass before its state");
+  if (q) {
+    const PetscReal n = PetscSqrtReal(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    PetscCheck(n > 0 && PetscIsNormalReal(n), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body orientation quaternion (%g, %g, %g, %g) has no direction", (double)q[0], (double)q[1], (double)q[2], (double)q[3]);
+    for (int k = 0; k < 4; k++) b->q[k] = q[k] / n;
+    QuatToR(b->q, b->R);
+  }
+  for (int d = 0; d < 3; d++) {
+    if (x) b->x[d] = x[d];
+    if (v) b->v[d] = b->vfix[d] = v[d];
+    if (w) b->w[d] = b->wfix[d] = w[d];
+  }
+  SetMomentum(b);
+  b->predicted = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetFixed(SphBody *b, const PetscBool fixed[6])
+{
+  PetscFunctionBeginUser;
+  for (int k = 0; k < 6; k++) b->fixed[k] = fixed[k];
+  for (int d = 0; d < 3; d++) {
+    b->vfix[d] = b->v[d];
+    b->wfix[d] = b->w[d];
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetGravity(SphBody *b, const PetscReal g[3])
+{
+  PetscFunctionBeginUser;
+  for (int d = 0; d < 3; d++) b->g[d] = g[d];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodyDestroy(SphBody *b)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(b->tri));
+  b->ntri = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefix[])
+{
+  SphBodyShape shape = SPH_BODY_SPHERE;
+  PetscReal    radius = 0, length = 0, size[3] = {0, 0, 0}, density = 0, mass = 0, x[3], q[4] = {1, 0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0};
+  PetscInt     n;
+  PetscBool    set_rho, set_m, set_x, set, fixed[6] = {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE};
+  char         path[PETSC_MAX_PATH_LEN] = "", *dofs[6];
+  PetscInt     ndof = 6;
+  const char  *pre = prefix ? prefix : "";
+
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, prefix, "Rigid body options", NULL);
+  PetscCall(PetscOptionsEnum("-body_shape", "Body shape", "SphBodySetFromOptions", SphBodyShapes, (PetscEnum)shape, (PetscEnum *)&shape, NULL));
+  PetscCall(PetscOptionsReal("-body_radius", "Sphere or cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
+  PetscCall(PetscOptionsReal("-body_length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-body_size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_size takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsString("-body_stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
+  PetscCall(PetscOptionsReal("-body_density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
+  PetscCall(PetscOptionsReal("-body_mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-body_position", "Centre of mass [m] (default: the shape's own centre; for a mesh, where the file puts it)", "SphBodySetFromOptions", x, &n, &set_x));
+  PetscCheck(!set_x || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_position takes 3 values, got %" PetscInt_FMT, pre, n);
+  n = 4;
+  PetscCall(PetscOptionsRealArray("-body_quaternion", "Orientation quaternion w,x,y,z, body to world (normalised)", "SphBodySetFromOptions", q, &n, &set));
+  PetscCheck(!set || n == 4, comm, PETSC_ERR_ARG_SIZ, "-%sbody_quaternion takes 4 values, got %" PetscInt_FMT, pre, n);
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-body_velocity", "Initial velocity of the centre of mass [m/s]", "SphBodySetFromOptions", v, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-body_angular_velocity", "Initial angular velocity, world frame [rad/s]", "SphBodySetFromOptions", w, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_angular_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsStringArray("-body_fixed", "Fixed degrees of freedom, keeping their initial velocity: any of x,y,z,rx,ry,rz (world axes)", "SphBodySetFromOptions", dofs, &ndof, &set));
+  if (!set) ndof = 0;
+  PetscOptionsEnd();
+  for (PetscInt i = 0; i < ndof; i++) {
+    PetscInt k;
+    for (k = 0; k < 6; k++) {
+      PetscBool match;
+      PetscCall(PetscStrcasecmp(dofs[i], DofNames[k], &match));
+      if (match) break;
+    }
+    PetscCheck(k < 6, comm, PETSC_ERR_ARG_WRONG, "-%sbody_fixed: unknown degree of freedom \"%s\" (use x, y, z, rx, ry, rz)", pre, dofs[i]);
+    fixed[k] = PETSC_TRUE;
+    PetscCall(PetscFree(dofs[i]));
+  }
+  PetscCheck(set_rho != set_m, comm, PETSC_ERR_ARG_WRONG, "Give exactly one of -%sbody_density and -%sbody_mass", pre, pre);
+  switch (shape) {
+  case SPH_BODY_SPHERE:
+    PetscCheck(radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_radius must be positive for a sphere [m], got %g", pre, (double)radius);
+    PetscCall(SphBodySetSphere(b, radius));
+    break;
+  case SPH_BODY_BOX:
+    PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_size must be three positive lengths for a box [m]", pre);
+    PetscCall(SphBodySetBox(b, size));
+    break;
+  case SPH_BODY_CYLINDER:
+    PetscCheck(radius > 0 && length > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_radius and -%sbody_length must be positive for a cylinder [m], got %g and %g", pre, pre, (double)radius, (double)length);
+    PetscCall(SphBodySetCylinder(b, radius, length));
+    break;
+  case SPH_BODY_MESH:
+    PetscCheck(path[0], comm, PETSC_ERR_ARG_WRONG, "A mesh body needs -%sbody_stl <file>", pre);
+    PetscCall(SphBodySetSTL(b, comm, path));
+    break;
+  }
+  if (set_rho) PetscCall(SphBodySetDensity(b, density));
+  else PetscCall(SphBodySetMass(b, mass));
+  PetscCall(SphBodySetState(b, set_x ? x : NULL, q, v, w));
+  PetscCall(SphBodySetFixed(b, fixed));
+  PetscFunctionReturn(0);
+}
+
+void SphBodyKineticEnergy(const SphBody *b, PetscReal *etrans, PetscReal *erot)
+{
+  if (etrans) *etrans = 0.5 * b->mass * (b->v[0] * b->v[0] + b->v[1] * b->v[1] + b->v[2] * b->v[2]);
+  if (erot) *erot = 0.5 * (b->w[0] * b->L[0] + b->w[1] * b->L[1] + b->w[2] * b->L[2]);
+}
+
+PetscErrorCode SphBodyView(const SphBody *b, PetscViewer viewer)
+{
+  PetscReal et, er;
+
+  PetscFunctionBeginUser;
+  switch (b->shape) {
+  case SPH_BODY_SPHERE: PetscCall(PetscViewerASCIIPrintf(viewer, "Rigid body: sphere, radius %g m", (double)b->radius)); break;
+  case SPH_BODY_BOX: PetscCall(PetscViewerASCIIPrintf(viewer, "Rigid body: box %g x %g x %g m", (double)b->size[0], (double)b->size[1], (double)b->size[2])); break;
+  case SPH_BODY_CYLINDER: PetscCall(PetscViewerASCIIPrintf(viewer, "Rigid body: cylinder, radius %g m, length %g m along body z", (double)b->radius, (double)b->length)); break;
+  case SPH_BODY_MESH: PetscCall(PetscViewerASCIIPrintf(viewer, "Rigid body: mesh of %" PetscInt_FMT " triangles, centre of mass at (%g, %g, %g) in its coordinates", b->ntri, (double)b->origin[0], (double)b->origin[1], (double)b->origin[2])); break;
+  }
+  PetscCall(PetscViewerASCIIPrintf(viewer, "\n  volume %.6g m^3, density %.6g kg/m^3, mass %.6g kg\n", (double)b->volume, (double)b->density, (double)b->mass));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  inertia about the centre of mass, body frame [kg m^2]: [%.6g %.6g %.6g; %.6g %.6g %.6g; %.6g %.6g %.6g]\n", (double)b->Ib[0], (double)b->Ib[1], (double)b->Ib[2], (double)b->Ib[3], (double)b->Ib[4], (double)b->Ib[5], (double)b->Ib[6], (double)b->Ib[7], (double)b->Ib[8]));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  principal moments %.6g, %.6g, %.6g kg m^2 about body axes (%.4f, %.4f, %.4f), (%.4f, %.4f, %.4f), (%.4f, %.4f, %.4f)\n", (double)b->Ip[0], (double)b->Ip[1], (double)b->Ip[2], (double)b->axes[0], (double)b->axes[3], (double)b->axes[6], (double)b->axes[1], (double)b->axes[4], (double)b->axes[7], (double)b->axes[2], (double)b->axes[5], (double)b->axes[8]));
+  {
+    PetscBool any = PETSC_FALSE;
+    for (int k = 0; k < 6; k++) any = (PetscBool)(any || b->fixed[k]);
+    if (any) {
+      PetscCall(PetscViewerASCIIPrintf(viewer, "  fixed degrees of freedom:"));
+      for (int k = 0; k < 6; k++)
+        if (b->fixed[k]) PetscCall(PetscViewerASCIIPrintf(viewer, " %s (%g)", DofNames[k], (double)(k < 3 ? b->vfix[k] : b->wfix[k - 3])));
+      PetscCall(PetscViewerASCIIPrintf(viewer, "\n"));
+    }
+  }
+  SphBodyKineticEnergy(b, &et, &er);
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  x (%g, %g, %g) m, q (%g, %g, %g, %g), v (%g, %g, %g) m/s, w (%g, %g, %g) rad/s, L (%g, %g, %g) kg m^2/s\n", (double)b->x[0], (double)b->x[1], (double)b->x[2], (double)b->q[0], (double)b->q[1], (double)b->q[2], (double)b->q[3], (double)b->v[0], (double)b->v[1], (double)b->v[2], (double)b->w[0], (double)b->w[1], (double)b->w[2], (double)b->L[0], (double)b->L[1], (double)b->L[2]));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  kinetic energy %g J (translation) + %g J (rotation), gravity (%g, %g, %g) m/s^2\n", (double)et, (double)er, (double)b->g[0], (double)b->g[1], (double)b->g[2]));
+  PetscFunctionReturn(0);
+}
+
+/* ---------------------------------------------------------------------------------------------
+   Newton-Euler (eqs. 8-9), predictor and corrector. */
+PetscErrorCode SphBodyPredict(SphBody *b, PetscReal dt, const PetscReal F[3], const PetscReal T[3])
+{
+  const PetscReal h = 0.5 * dt;
+
+  PetscFunctionBeginUser;
+  PetscCheck(b->mass > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Set the body's density or mass before moving it");
+  for (int d = 0; d < 3; d++) {
+    b->xn[d] = b->x[d];
+    b->vn[d] = b->v[d];
+    b->wn[d] = b->w[d];
+    b->Ln[d] = b->L[d];
+  }
+  for (int k = 0; k < 4; k++) b->qn[k] = b->q[k];
+  for (int d = 0; d < 3; d++) {
+    b->x[d] = b->xn[d] + h * b->vn[d];
+    b->v[d] = b->fixed[d] ? b->vfix[d] : b->vn[d] + h * ((F ? F[d] : 0) / b->mass + b->g[d]); /* eq. 8 */
+    b->L[d] = b->Ln[d] + h * (T ? T[d] : 0);                                                /* eq. 9 */
+  }
+  QuatExp(b->wn, h, b->qn, b->q);
+  QuatToR(b->q, b->R);
+  SolveOmega(b);
+  b->predicted = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodyCorrect(SphBody *b, PetscReal dt, const PetscReal F[3], const PetscReal T[3])
+{
+  const PetscReal h = 0.5 * dt;
+  PetscReal       wh[3];
+
+  PetscFunctionBeginUser;
+  PetscCheck(b->predicted, PETSC_COMM_SELF, PETSC_ERR_ORDER, "SphBodyCorrect needs a SphBodyPredict of the same step first");
+  for (int d = 0; d < 3; d++) {
+    const PetscReal v1 = b->fixed[d] ? b->vfix[d] : b->vn[d] + dt * ((F ? F[d] : 0) / b->mass + b->g[d]);
+    b->x[d] = b->xn[d] + h * (b->vn[d] + v1);
+    b->v[d] = v1;
+    b->L[d] = b->Ln[d] + dt * (T ? T[d] : 0);
+    wh[d]   = b->w[d]; /* the half-step angular velocity */
+  }
+  QuatExp(wh, dt, b->qn, b->q);
+  QuatToR(b->q, b->R);
+  SolveOmega(b);
+  b->predicted = PETSC_FALSE;
   PetscFunctionReturn(0);
 }

@@ -264,6 +264,13 @@ static PetscErrorCode ReadRoot(const char path[], PetscInt *ntri, PetscReal **xy
     PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "cannot open STL file \"%s\": %s", path, strerror(errno)));
     PetscFunctionReturn(0);
   }
+  PetscCall(PetscTestFile(path, 'r', &closed)); /* a directory opens too */
+  if (!closed) {
+    *status = PETSC_ERR_FILE_OPEN;
+    PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "cannot read STL file \"%s\": not a regular file", path));
+    fclose(fp);
+    PetscFunctionReturn(0);
+  }
   if (fseek(fp, 0, SEEK_END) || (size = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET)) {
     *status = PETSC_ERR_FILE_READ;
     PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "cannot find the size of STL file \"%s\"", path));
@@ -298,7 +305,9 @@ static PetscErrorCode ReadRoot(const char path[], PetscInt *ntri, PetscReal **xy
     } else if ((size_t)size - i >= 5 && IsWord((const char *)buf + i, 5, "solid")) {
       PetscCall(ParseASCII((const char *)buf, (size_t)size, ntri, xyz, status, why));
       if (*status) {
-        PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "ASCII STL file \"%s\": %s", path, why));
+        /* a binary file (zero bytes) whose header begins with "solid" lands here when its size is off */
+        if (size >= 84 && memchr(buf, 0, (size_t)size)) PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "ASCII STL file \"%s\": %s; nor is it binary STL: its header's %llu triangles need 84 + 50 n = %llu bytes, it has %ld (truncated?)", path, why, (unsigned long long)n, (unsigned long long)(84 + 50 * n), size));
+        else PetscCall(PetscSNPrintf(msg, STL_MSG_LEN, "ASCII STL file \"%s\": %s", path, why));
         goto out;
       }
       if (!*ntri) {

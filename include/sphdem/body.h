@@ -10,8 +10,8 @@
    the unit orientation quaternion. Velocities, angular velocity w and angular momentum L are world
    frame; forces F and torques T (about the centre of mass) are world frame too.
 
-   Usage: SphBodySet{Sphere,Box,Cylinder,Mesh,STL} (which also puts the body at rest at the shape's
-   own centre, unrotated), then SphBodySetDensity or SphBodySetMass, then optionally SphBodySetState,
+   Usage: on a zeroed SphBody (PetscMemzero), SphBodySet{Sphere,Box,Cylinder,Mesh,STL} (which also
+   puts the body at rest at the shape's own centre, unrotated; a later shape replaces the first), then SphBodySetDensity or SphBodySetMass, then optionally SphBodySetState,
    SphBodySetFixed and SphBodySetGravity; or all of it from options with SphBodySetFromOptions. */
 #include <petscsys.h>
 #include <petscviewer.h>
