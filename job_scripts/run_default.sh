@@ -3,10 +3,8 @@
 # Martin & Moyce geometry) on 2 ranks. Output: output/dam_break/ (open sphdem.xmf in ParaView).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash job_scripts/install_deps.sh
+bash job_scripts/build.sh
 source job_scripts/env.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j 2
 NP=${NP:-2}
 OUT=${OUT:-output/dam_break}
 mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts -out_dir "$OUT" "$@"

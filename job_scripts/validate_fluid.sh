@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source job_scripts/env.sh
-[ -x build/sphdem ] || { cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null; cmake --build build -j 2; }
+[ -x build/sphdem ] || bash job_scripts/build.sh
 NP=${NP:-2}
 OUT=${OUT:-output/validation}
 what=${1:-all}

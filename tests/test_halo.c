@@ -19,85 +19,13 @@
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
+#include "testutil.h"
 #include <stdint.h>
 
 /* Deterministic uniform numbers in [0, 1) from (id, k): splitmix64 of a combined key. */
-static PetscReal Uniform(PetscInt64 id, int k)
-{
-  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  z ^= z >> 31;
-  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static SphKind KindOf(PetscInt64 id)
-{
-  const PetscReal u = Uniform(id, 3);
-  return u < 0.15 ? SPH_KIND_FIXED : (u < 0.18 ? SPH_KIND_MOVING : SPH_KIND_FLUID);
-}
-
-/* All particles on every rank, indexed by id, and their owner rank. */
-typedef struct {
-  PetscInt   N;
-  PetscReal *x, *v, *rho, *p, *m;
-  PetscInt  *kind, *owner;
-} Global;
-
-static PetscErrorCode GatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Global *G)
-{
-  PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
-  PetscInt64  *id;
-  PetscReal   *x, *v, *rho, *p, *m;
-  PetscInt    *kind, *seen;
-
-  PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCall(PetscMalloc4(size, &cnt, size, &dsp, size, &cnt3, size, &dsp3));
-  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt, 1, MPI_INT, comm));
-  for (PetscMPIInt r = 0; r < size; r++) {
-    dsp[r] = tot;
-    cnt3[r] = 3 * cnt[r];
-    dsp3[r] = 3 * tot;
-    tot += cnt[r];
-  }
-  PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
-  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
-  PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
-  PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
-  G->N = N;
-  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
-  PetscCall(PetscCalloc1(N, &seen));
-  for (PetscMPIInt r = 0; r < size; r++)
-    for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
-      const PetscInt64 i = id[k];
-      PetscCheck(i >= 0 && i < N, comm, PETSC_ERR_PLIB, "Rank %d holds a particle with id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", r, i, N);
-      PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
-      seen[i] = 1;
-      for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
-      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
-    }
-  PetscCall(PetscFree(seen));
-  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
-  PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode GlobalFree(Global *G)
-{
-  PetscFunctionBeginUser;
-  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
-  PetscFunctionReturn(0);
-}
 
 /* Every check of the ghosts of this rank against the gathered owners G. Returns ghost sources. */
-static PetscErrorCode CheckGhosts(MPI_Comm comm, const SphGrid *grid, const SphHalo *halo, const SphFields *f, const Global *G, PetscReal support, const char *stage, PetscInt *nsrc, PetscInt *nclose)
+static PetscErrorCode CheckGhosts(MPI_Comm comm, const SphGrid *grid, const SphHalo *halo, const SphFields *f, const TestGlobal *G, PetscReal support, const char *stage, PetscInt *nsrc, PetscInt *nclose)
 {
   PetscMPIInt rank, size;
   PetscInt    N = G->N, *where, *srcs, nmissing = 0, nextra = 0;
@@ -177,7 +105,7 @@ int main(int argc, char **argv)
   SphDomain       dom;
   SphParticles    ps;
   SphFields       f;
-  Global          G;
+  TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04;
   PetscInt        N = 3000, nloc = 0, k = 0, nsrc, nclose, nsrc2, nclose2, nclose_tot, ng1, ng2tot, permits = 0, gpermits, maxsrc, *allsrc, *allng;
 
@@ -205,15 +133,15 @@ int main(int argc, char **argv)
   for (PetscInt64 i = 0; i < N; i++) {
     if (i % size != rank) continue;
     for (int d = 0; d < 3; d++) {
-      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * Uniform(i, d);
-      f.v[3 * k + d]    = Uniform(i, 6 + d) - 0.5;
+      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
+      f.v[3 * k + d]    = TestUniform(i, 6 + d) - 0.5;
       f.vpre[3 * k + d] = 0;
     }
-    f.rho[k]    = 1000.0 + 10.0 * Uniform(i, 4);
+    f.rho[k]    = 1000.0 + 10.0 * TestUniform(i, 4);
     f.rhopre[k] = f.rho[k];
     f.p[k]      = SphFluidPressure(&fl, f.rho[k]);
-    f.m[k]      = 0.064 * (1.0 + 0.1 * Uniform(i, 5));
-    f.kind[k]   = KindOf(i);
+    f.m[k]      = 0.064 * (1.0 + 0.1 * TestUniform(i, 5));
+    f.kind[k]   = TestKindOf(i);
     f.id[k]     = i;
     f.rank[k]   = rank;
     k++;
@@ -223,16 +151,16 @@ int main(int argc, char **argv)
   PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 0));
   PetscCall(SphParticlesGetFields(&ps, &f));
   PetscCall(SphHaloUpdate(&halo, &f));
-  PetscCall(GatherAll(comm, &f, N, &G));
+  PetscCall(TestGatherAll(comm, &f, N, &G));
   PetscCall(CheckGhosts(comm, &grid, &halo, &f, &G, fl.kernel.support, "after SphDomainUpdate + SphHaloUpdate", &nsrc, &nclose));
-  PetscCall(GlobalFree(&G));
+  PetscCall(TestGlobalFree(&G));
   ng1 = halo.ng;
 
   /* the owners move (within a small fraction of a cell) and change state: one refresh suffices */
   for (PetscInt i = 0; i < f.n; i++) {
     const PetscInt64 id = f.id[i];
     for (int d = 0; d < 3; d++) {
-      f.x[3 * i + d] += 1e-3 * (Uniform(id, 10 + d) - 0.5);
+      f.x[3 * i + d] += 1e-3 * (TestUniform(id, 10 + d) - 0.5);
       f.v[3 * i + d] = 2.0 * f.v[3 * i + d] + (PetscReal)id;
     }
     f.rho[i] += 1.0 + 1e-3 * (PetscReal)id;
@@ -242,21 +170,21 @@ int main(int argc, char **argv)
   {
     /* the ghost set was chosen with the old positions: check values only, with cells from those */
     PetscInt bad = -1;
-    PetscCall(GatherAll(comm, &f, N, &G));
+    PetscCall(TestGatherAll(comm, &f, N, &G));
     for (PetscInt q = 0; q < halo.ng && bad < 0; q++) {
       const PetscInt64 id = halo.id[q];
       if (halo.rho[q] != G.rho[id] || halo.p[q] != G.p[id]) bad = q;
       for (int d = 0; d < 3; d++) if (halo.x[3 * q + d] != G.x[3 * id + d] || halo.v[3 * q + d] != G.v[3 * id + d]) bad = q;
     }
     PetscCheck(bad < 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] after the owners changed, SphHaloUpdate left ghost %" PetscInt64_FMT " stale: rho %.17g (owner %.17g), x0 %.17g (owner %.17g)", rank, halo.id[bad], (double)halo.rho[bad], (double)G.rho[halo.id[bad]], (double)halo.x[3 * bad], (double)G.x[3 * halo.id[bad]]);
-    PetscCall(GlobalFree(&G));
+    PetscCall(TestGlobalFree(&G));
   }
 
   /* a second step: every particle shifted by 0.3 of the box in x (wrapped), so that most cross cells
      and many cross ranks; the halo is rebuilt after the migration and must be exact again */
   for (PetscInt i = 0; i < f.n; i++) {
     const PetscInt64 id = f.id[i];
-    for (int d = 0; d < 3; d++) f.x[3 * i + d] = lo[d] + (hi[d] - lo[d]) * Uniform(id, d);
+    for (int d = 0; d < 3; d++) f.x[3 * i + d] = lo[d] + (hi[d] - lo[d]) * TestUniform(id, d);
     f.x[3 * i] += 0.3 * (hi[0] - lo[0]);
     if (f.x[3 * i] >= hi[0]) f.x[3 * i] -= hi[0] - lo[0];
   }
@@ -264,9 +192,9 @@ int main(int argc, char **argv)
   PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 1));
   PetscCall(SphParticlesGetFields(&ps, &f));
   PetscCall(SphHaloUpdate(&halo, &f));
-  PetscCall(GatherAll(comm, &f, N, &G));
+  PetscCall(TestGatherAll(comm, &f, N, &G));
   PetscCall(CheckGhosts(comm, &grid, &halo, &f, &G, fl.kernel.support, "after a shift and a second SphDomainUpdate", &nsrc2, &nclose2));
-  PetscCall(GlobalFree(&G));
+  PetscCall(TestGlobalFree(&G));
   PetscCheck(dom.nmigrations >= 2, comm, PETSC_ERR_PLIB, "The shift caused no migration (%" PetscInt_FMT " in all): the test does not exercise the rebuild", dom.nmigrations);
 
   /* ghost sources per rank; can some rank touch the cells of two others? */

@@ -23,17 +23,10 @@
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
+#include "testutil.h"
 #include <stdint.h>
 #include <math.h>
 
-static PetscReal Uniform(PetscInt64 id, int k)
-{
-  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  z ^= z >> 31;
-  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
-}
 
 typedef struct {
   MPI_Comm     comm;
@@ -268,7 +261,7 @@ int main(int argc, char **argv)
   PetscCall(PetscMalloc3(3 * c.N, &c.X, c.N, &c.alive, c.N, &c.owner));
 
   for (PetscInt64 i = 0; i < c.N; i++) {
-    for (int d = 0; d < 3; d++) c.X[3 * i + d] = c.lo[d] + (c.hi[d] - c.lo[d]) * Uniform(i, d);
+    for (int d = 0; d < 3; d++) c.X[3 * i + d] = c.lo[d] + (c.hi[d] - c.lo[d]) * TestUniform(i, d);
     c.alive[i] = PETSC_TRUE;
     c.owner[i] = -1;
     if (i % c.size == c.rank) nloc++;

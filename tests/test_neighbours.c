@@ -19,82 +19,10 @@
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
+#include "testutil.h"
 #include <stdint.h>
 
 /* Deterministic uniform numbers in [0, 1) from (id, k): splitmix64 of a combined key. */
-static PetscReal Uniform(PetscInt64 id, int k)
-{
-  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  z ^= z >> 31;
-  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static SphKind KindOf(PetscInt64 id)
-{
-  const PetscReal u = Uniform(id, 3);
-  return u < 0.15 ? SPH_KIND_FIXED : (u < 0.18 ? SPH_KIND_MOVING : SPH_KIND_FLUID);
-}
-
-/* All particles on every rank, indexed by id, and their owner rank. */
-typedef struct {
-  PetscInt   N;
-  PetscReal *x, *v, *rho, *p, *m;
-  PetscInt  *kind, *owner;
-} Global;
-
-static PetscErrorCode GatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Global *G)
-{
-  PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
-  PetscInt64  *id;
-  PetscReal   *x, *v, *rho, *p, *m;
-  PetscInt    *kind, *seen;
-
-  PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCall(PetscMalloc4(size, &cnt, size, &dsp, size, &cnt3, size, &dsp3));
-  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt, 1, MPI_INT, comm));
-  for (PetscMPIInt r = 0; r < size; r++) {
-    dsp[r] = tot;
-    cnt3[r] = 3 * cnt[r];
-    dsp3[r] = 3 * tot;
-    tot += cnt[r];
-  }
-  PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
-  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
-  PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
-  PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
-  G->N = N;
-  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
-  PetscCall(PetscCalloc1(N, &seen));
-  for (PetscMPIInt r = 0; r < size; r++)
-    for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
-      const PetscInt64 i = id[k];
-      PetscCheck(i >= 0 && i < N, comm, PETSC_ERR_PLIB, "Rank %d holds a particle with id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", r, i, N);
-      PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
-      seen[i] = 1;
-      for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
-      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
-    }
-  PetscCall(PetscFree(seen));
-  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
-  PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode GlobalFree(Global *G)
-{
-  PetscFunctionBeginUser;
-  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
-  PetscFunctionReturn(0);
-}
 
 int main(int argc, char **argv)
 {
@@ -108,7 +36,7 @@ int main(int argc, char **argv)
   SphParticles    ps;
   SphFields       f;
   SphPairSet      set[2];
-  Global          G;
+  TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
   PetscInt        N = 3000, nloc = 0, k = 0;
   PetscReal       loc[5] = {0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
@@ -142,15 +70,15 @@ int main(int argc, char **argv)
   for (PetscInt64 i = 0; i < N; i++) {
     if (i % size != rank) continue;
     for (int d = 0; d < 3; d++) {
-      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * Uniform(i, d);
+      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
       f.v[3 * k + d]    = f.x[3 * k + d];
       f.vpre[3 * k + d] = 0;
     }
-    f.rho[k]    = 1.0 + 0.2 * Uniform(i, 4);
+    f.rho[k]    = 1.0 + 0.2 * TestUniform(i, 4);
     f.rhopre[k] = f.rho[k];
     f.p[k]      = pconst;
-    f.m[k]      = 1.0 + 0.1 * Uniform(i, 5);
-    f.kind[k]   = KindOf(i);
+    f.m[k]      = 1.0 + 0.1 * TestUniform(i, 5);
+    f.kind[k]   = TestKindOf(i);
     f.id[k]     = i;
     f.rank[k]   = rank;
     k++;
@@ -166,7 +94,7 @@ int main(int argc, char **argv)
   PetscCall(SphFluidComputeRates(&fl, &grid, set, PETSC_TRUE));
 
   /* brute force over all particles for the owned ones */
-  PetscCall(GatherAll(comm, &f, N, &G));
+  PetscCall(TestGatherAll(comm, &f, N, &G));
   support2 = fl.kernel.support * fl.kernel.support;
   {
     PetscReal *dr, *ac, maxdr = 0, maxac = 0, mx[2], MX[2];
@@ -224,7 +152,7 @@ int main(int argc, char **argv)
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
   PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force, %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)mumax_glob));
-  PetscCall(GlobalFree(&G));
+  PetscCall(TestGlobalFree(&G));
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));
   PetscCall(SphDomainDestroy(&dom));

@@ -1,0 +1,71 @@
+#include "testutil.h"
+#include <stdint.h>
+
+PetscReal TestUniform(PetscInt64 id, int k)
+{
+  uint64_t z = (uint64_t)id * 0x9E3779B97F4A7C15ULL + (uint64_t)(k + 1) * 0xD1B54A32D192ED03ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+SphKind TestKindOf(PetscInt64 id)
+{
+  const PetscReal u = TestUniform(id, 3);
+  return u < 0.15 ? SPH_KIND_FIXED : (u < 0.18 ? SPH_KIND_MOVING : SPH_KIND_FLUID);
+}
+
+
+
+PetscErrorCode TestGatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, TestGlobal *G)
+{
+  PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
+  PetscInt64  *id;
+  PetscReal   *x, *v, *rho, *p, *m;
+  PetscInt    *kind, *seen;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscMalloc4(size, &cnt, size, &dsp, size, &cnt3, size, &dsp3));
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt, 1, MPI_INT, comm));
+  for (PetscMPIInt r = 0; r < size; r++) {
+    dsp[r] = tot;
+    cnt3[r] = 3 * cnt[r];
+    dsp3[r] = 3 * tot;
+    tot += cnt[r];
+  }
+  PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
+  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
+  PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
+  PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
+  PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
+  G->N = N;
+  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
+  PetscCall(PetscCalloc1(N, &seen));
+  for (PetscMPIInt r = 0; r < size; r++)
+    for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
+      const PetscInt64 i = id[k];
+      PetscCheck(i >= 0 && i < N, comm, PETSC_ERR_PLIB, "Rank %d holds a particle with id %" PetscInt64_FMT " outside [0, %" PetscInt_FMT ")", r, i, N);
+      PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
+      seen[i] = 1;
+      for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
+      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
+    }
+  PetscCall(PetscFree(seen));
+  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
+  PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TestGlobalFree(TestGlobal *G)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
+  PetscFunctionReturn(0);
+}
