@@ -72,9 +72,18 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, &sim->ps));
-  PetscCall(SphSceneGenerate(&sim->scene, &sim->fluid, &sim->ps));
   PetscCall(SphHaloCreate(sim->comm, &sim->halo));
   PetscCall(SphDomainCreate(&sim->dom));
+  {
+    /* decompose first, then create each particle on its owner: no start-up migration, whose
+       buffers would double the peak memory */
+    PetscInt *work;
+    PetscCall(PetscMalloc1(sim->grid.ncells, &work));
+    PetscCall(SphSceneCountWork(&sim->scene, &sim->fluid, &sim->grid, &sim->ps, work));
+    PetscCall(SphDomainDecompose(&sim->dom, &sim->grid, &sim->part, &sim->halo, work));
+    PetscCall(PetscFree(work));
+  }
+  PetscCall(SphSceneGenerate(&sim->scene, &sim->fluid, &sim->grid, &sim->ps));
 
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
   PetscCall(SphSceneView(&sim->scene, v));

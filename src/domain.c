@@ -22,7 +22,7 @@ static PetscErrorCode DomainReserve(SphDomain *dom, PetscInt n)
   PetscFunctionBeginUser;
   if (n <= dom->cap && dom->cell) PetscFunctionReturn(0);
   PetscCall(PetscFree2(dom->cell, dom->work));
-  dom->cap = (PetscInt)(1.1 * n) + 16;
+  dom->cap = n + n / 50 + 64; /* 2 % slack: a particle costs memory in every array */
   PetscCall(PetscMalloc2(dom->cap, &dom->cell, dom->cap, &dom->work));
   PetscFunctionReturn(0);
 }
@@ -66,30 +66,89 @@ static PetscErrorCode DomainBin(SphDomain *dom, SphParticles *ps, const SphGrid 
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo)
+/* Partition the cells for the given work per cell (this rank's part; summed inside). */
+static PetscErrorCode DomainPartition(SphDomain *dom, SphGrid *g, SphPartition *part, SphHalo *halo, const PetscInt work[])
 {
-  PetscInt  n, *count, *old = NULL;
+  PetscInt *old = NULL;
 
   PetscFunctionBeginUser;
-  PetscCall(SphParticlesGetLocalSize(ps, &n));
-  PetscCall(PetscCalloc1(g->ncells, &count));
-  for (PetscInt i = 0; i < n; i++) if (dom->cell[i] >= 0) count[dom->cell[i]]++;
   if (dom->decomposed) {
     /* the partitioner wants a rank for every cell: padding cells (always empty) count as rank 0 */
     PetscCall(PetscMalloc1(g->ncells, &old));
     for (PetscInt c = 0; c < g->ncells; c++) old[c] = g->owner[c] < 0 ? 0 : g->owner[c];
   }
-  PetscCall(SphPartitionCells(PETSC_COMM_WORLD, g->N, count, old, g->owner));
+  {
+    /* METIS partitions blocks of 2 x 2 x 2 cells once the grid is large: the graph, and METIS's
+       memory on rank 0, shrink eightfold while a block is still far smaller than a rank's part */
+    const PetscInt b = g->ncells >= 8192 * g->size ? 2 : 1;
+    PetscInt       C[3], nc, *cw, *co, *cold = NULL;
+    for (int d = 0; d < 3; d++) C[d] = (g->N[d] + b - 1) / b;
+    nc = C[0] * C[1] * C[2];
+    PetscCall(PetscCalloc2(nc, &cw, nc, &co));
+    if (old) {
+      PetscCall(PetscMalloc1(nc, &cold));
+      for (PetscInt q = 0; q < nc; q++) cold[q] = -1;
+    }
+    for (PetscInt k = 0; k < g->N[2]; k++)
+      for (PetscInt j = 0; j < g->N[1]; j++)
+        for (PetscInt i = 0; i < g->N[0]; i++) {
+          const PetscInt c = (k * g->N[1] + j) * g->N[0] + i, q = ((k / b) * C[1] + j / b) * C[0] + i / b;
+          cw[q] += work[c];
+          if (old && (cold[q] < 0 || g->owner[c] >= 0)) cold[q] = old[c]; /* an interior cell's owner wins */
+        }
+    PetscCall(SphPartitionCells(PETSC_COMM_WORLD, C, cw, cold, co));
+    for (PetscInt k = 0; k < g->N[2]; k++)
+      for (PetscInt j = 0; j < g->N[1]; j++)
+        for (PetscInt i = 0; i < g->N[0]; i++) g->owner[(k * g->N[1] + j) * g->N[0] + i] = co[((k / b) * C[1] + j / b) * C[0] + i / b];
+    PetscCall(PetscFree2(cw, co));
+    PetscCall(PetscFree(cold));
+  }
   /* padding cells stay nobody's: they never hold particles */
   for (PetscInt k = 0; k < g->N[2]; k++)
     for (PetscInt j = 0; j < g->N[1]; j++)
       for (PetscInt i = 0; i < g->N[0]; i++)
         if (i == 0 || j == 0 || k == 0 || i == g->N[0] - 1 || j == g->N[1] - 1 || k == g->N[2] - 1) g->owner[(k * g->N[1] + j) * g->N[0] + i] = -1;
   PetscCall(PetscFree(old));
-  PetscCall(PetscFree(count));
   PetscCall(DomainSetUpMap(dom, g, halo));
   part->nrepartitions++;
   dom->decomposed = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphDomainDecompose(SphDomain *dom, SphGrid *g, SphPartition *part, SphHalo *halo, const PetscInt work[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(DomainPartition(dom, g, part, halo, work));
+  PetscFunctionReturn(0);
+}
+
+/* Work of this rank's particles, per cell (for a repartition) and in all. */
+static PetscErrorCode DomainWork(SphDomain *dom, SphParticles *ps, const SphGrid *g, PetscInt *count, PetscInt *total)
+{
+  SphFields f;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesGetFields(ps, &f));
+  *total = 0;
+  for (PetscInt i = 0; i < f.n; i++) {
+    const PetscInt w = SphDomainWork(f.kind[i]);
+    if (count && dom->cell[i] >= 0) count[dom->cell[i]] += w;
+    *total += w;
+  }
+  PetscCall(SphParticlesRestoreFields(ps, &f));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGrid *g, SphPartition *part, SphHalo *halo)
+{
+  PetscInt n, *count, total;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesGetLocalSize(ps, &n));
+  PetscCall(PetscCalloc1(g->ncells, &count));
+  PetscCall(DomainWork(dom, ps, g, count, &total));
+  PetscCall(DomainPartition(dom, g, part, halo, count));
+  PetscCall(PetscFree(count));
   for (PetscInt i = 0; i < n; i++) dom->work[i] = dom->cell[i] < 0 ? -1 : g->owner[dom->cell[i]];
   PetscFunctionReturn(0);
 }
@@ -128,8 +187,10 @@ PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, Sph
   PetscCall(DomainMigrate(dom, ps, g, nmove, nout));
   /* the load is measured after this step's migration, so a repartition answers the current state */
   if (g->size > 1 && step > 0 && step % part->check_interval == 0) {
+    PetscInt w;
     PetscCall(SphParticlesGetLocalSize(ps, &n));
-    PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, n, &dom->imbalance));
+    PetscCall(DomainWork(dom, ps, g, NULL, &w));
+    PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, w, &dom->imbalance));
     if (dom->imbalance > part->imbalance_max) {
       PetscCall(DomainRepartition(dom, ps, g, part, halo));
       nmove = 0;

@@ -94,7 +94,7 @@ PetscErrorCode SphFluidReserve(SphFluid *fl, PetscInt s, PetscInt n)
   if (n <= fl->cap[s] && fl->acc[s]) PetscFunctionReturn(0);
   PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
   PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
-  fl->cap[s] = (PetscInt)(1.1 * n) + 16;
+  fl->cap[s] = n + n / 50 + 64;
   PetscCall(PetscMalloc5(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s], fl->cap[s], &fl->P[s], fl->cap[s], &fl->ir[s]));
   PetscCall(PetscMalloc3(fl->cap[s], &fl->xf[s], fl->cap[s], &fl->yf[s], fl->cap[s], &fl->zf[s]));
   PetscFunctionReturn(0);

@@ -92,7 +92,7 @@ static PetscErrorCode HaloReserve(SphHalo *h, PetscInt ng)
   if (ng <= h->cap) PetscFunctionReturn(0);
   PetscCall(PetscFree4(h->x, h->v, h->rho, h->p));
   PetscCall(PetscFree4(h->m, h->kind, h->cell, h->id));
-  h->cap = (PetscInt)(1.25 * ng) + 16;
+  h->cap = ng + ng / 10 + 64;
   PetscCall(PetscMalloc4(3 * h->cap, &h->x, 3 * h->cap, &h->v, h->cap, &h->rho, h->cap, &h->p));
   PetscCall(PetscMalloc4(h->cap, &h->m, h->cap, &h->kind, h->cap, &h->cell, h->cap, &h->id));
   PetscFunctionReturn(0);
@@ -124,7 +124,7 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
   /* pack (index, cell) while the counts travel */
   if (2 * nsend > h->sendcap || !h->sendbuf) {
     PetscCall(PetscFree(h->sendbuf));
-    h->sendcap = (PetscInt)(2.5 * nsend) + 16;
+    h->sendcap = 2 * nsend + nsend / 5 + 64;
     PetscCall(PetscMalloc1(h->sendcap, &h->sendbuf));
   }
   {
@@ -150,7 +150,7 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
   nrecv = roff[h->nnbr];
   if (2 * nrecv > h->recvcap || !h->recvbuf) {
     PetscCall(PetscFree(h->recvbuf));
-    h->recvcap = (PetscInt)(2.5 * nrecv) + 16;
+    h->recvcap = 2 * nrecv + nrecv / 5 + 64;
     PetscCall(PetscMalloc1(h->recvcap, &h->recvbuf));
   }
   for (PetscInt q = 0; q < h->nnbr; q++) PetscCallMPI(MPI_Irecv(h->recvbuf + 2 * roff[q], (PetscMPIInt)(2 * h->rcount[q]), MPIU_INT, h->nbr[q], tag + 1, h->comm, &req[q]));

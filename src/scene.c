@@ -1,4 +1,5 @@
 #include <sphdem/scene.h>
+#include <sphdem/domain.h>
 
 static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm comm, const char *name, const char *help, PetscReal *boxes, PetscInt *nbox)
 {
@@ -157,12 +158,16 @@ static PetscReal Depth(const SphScene *sc, const PetscReal x[3], PetscReal widen
 
 /* Generation runs twice: once to count this rank's points, then to fill exactly that many slots
    (growing the swarm on the way would leave the peak memory at up to twice the need). */
+typedef enum { EMIT_WORK, EMIT_COUNT, EMIT_FILL } EmitMode;
+
 typedef struct {
-  SphParticles *ps;
-  SphFields     f;
-  PetscInt      nlocal;
-  PetscBool     fill;
-  PetscInt64    id;   /* canonical id of the next accepted point */
+  SphParticles  *ps;
+  const SphGrid *grid;
+  SphFields      f;
+  EmitMode       mode;
+  PetscInt      *work;   /* EMIT_WORK: work per cell of this rank's share (id mod size) */
+  PetscInt       nlocal;
+  PetscInt64     id;     /* canonical id of the next accepted point */
 } Emitter;
 
 static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscInt i[3], SphKind kind)
@@ -171,9 +176,15 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
 
   PetscFunctionBeginUser;
   const PetscInt64 id = em->id++;
-  if (id % em->ps->size != em->ps->rank) PetscFunctionReturn(0);
-  if (!em->fill) { em->nlocal++; PetscFunctionReturn(0); }
   for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
+  const PetscInt c = SphGridCellOf(em->grid, x);
+  PetscCheck(c >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Particle %lld at (%g, %g, %g) m lies outside the domain box: widen -domain_lo/-domain_hi", (long long)id, (double)x[0], (double)x[1], (double)x[2]);
+  if (em->mode == EMIT_WORK) {
+    if (id % em->ps->size == em->ps->rank) em->work[c] += SphDomainWork(kind);
+    PetscFunctionReturn(0);
+  }
+  if (em->grid->owner[c] != em->ps->rank) PetscFunctionReturn(0);
+  if (em->mode == EMIT_COUNT) { em->nlocal++; PetscFunctionReturn(0); }
   const PetscInt k = em->nlocal++;
   const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
   for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; em->f.vpre[3 * k + d] = 0; }
@@ -240,19 +251,36 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, SphParticles *ps)
+PetscErrorCode SphSceneCountWork(SphScene *sc, const SphFluid *fl, const SphGrid *g, SphParticles *ps, PetscInt work[])
 {
   Emitter em;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&em, sizeof(em)));
-  em.ps = ps;
+  em.ps   = ps;
+  em.grid = g;
+  em.mode = EMIT_WORK;
+  em.work = work;
+  PetscCall(PetscArrayzero(work, g->ncells));
+  PetscCall(Emit(sc, fl, &em));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid *g, SphParticles *ps)
+{
+  Emitter em;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&em, sizeof(em)));
+  em.ps   = ps;
+  em.grid = g;
+  em.mode = EMIT_COUNT;
   PetscCall(Emit(sc, fl, &em));
   PetscCall(SphParticlesSetLocalSize(ps, em.nlocal));
   PetscCall(SphParticlesGetFields(ps, &em.f));
   em.nlocal = 0;
   em.id     = 0;
-  em.fill   = PETSC_TRUE;
+  em.mode   = EMIT_FILL;
   PetscCall(Emit(sc, fl, &em));
   PetscCall(SphParticlesRestoreFields(ps, &em.f));
   PetscCheck(em.id > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");

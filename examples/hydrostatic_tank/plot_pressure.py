@@ -38,6 +38,13 @@ def main():
     inside = np.all((x >= -0.5 * a.dp) & (x <= tank + 0.5 * a.dp), axis=1)
     lost = len(first["id"]) - len(last["id"])
     vmax = np.sqrt((v ** 2).sum(axis=1)).max()
+    # the largest speed over every output, not only the last
+    vmax_all, t_all = 0.0, 0.0
+    for f in files:
+        d = sphio.read_step(f, ("velocity", "kind"))
+        s = np.sqrt((d["velocity"][d["kind"] == sphio.KIND_FLUID] ** 2).sum(axis=1)).max()
+        if s > vmax_all:
+            vmax_all, t_all = s, d["time"]
     vref = np.sqrt(a.g * a.H)
     nl = int(round(a.H / a.dp))
     zc, pm, pr = [], [], []
@@ -56,9 +63,12 @@ def main():
     print(f"t = {last['time']:.4f} s, {fl.sum()} fluid particles")
     print(f"pressure: largest layer error over the lower 90 % of the depth {100 * worst:.2f} % (limit {100 * a.ptol:.1f} %), "
           f"bottom layer p = {pm[0]:.1f} Pa against {pr[0]:.1f} Pa")
-    print(f"speed: largest {vmax:.4g} m/s = {100 * vmax / vref:.3f} % of sqrt(gH) (limit {100 * a.vtol:.1f} %)")
+    print(f"speed: largest {vmax:.4g} m/s = {100 * vmax / vref:.3f} % of sqrt(gH) at the end; over all outputs "
+          f"{100 * vmax_all / vref:.3f} % (t = {t_all:.2f} s) (limit {100 * a.vtol:.1f} %)")
+    perr = np.abs(pm - pr)[low].max() / (a.rho0 * a.g * a.H)
+    print(f"pressure: largest layer error over the lower 90 % relative to the bottom pressure rho g H: {100 * perr:.2f} %")
     print(f"particles: {lost} lost, {np.count_nonzero(~inside)} fluid particles outside the tank")
-    ok = worst <= a.ptol and vmax <= a.vtol * vref and lost == 0 and inside.all()
+    ok = worst <= a.ptol and vmax_all <= a.vtol * vref and lost == 0 and inside.all()
     if a.png:
         import matplotlib
         matplotlib.use("Agg")

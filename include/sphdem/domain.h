@@ -20,7 +20,19 @@ typedef struct {
   PetscReal imbalance;     /* at the last check */
 } SphDomain;
 
+/* Relative cost of a particle in the pair sweep, the load that the partition balances: a fluid
+   particle pairs with every neighbour, a boundary particle with its fluid neighbours only. */
+#define SPH_WORK_FLUID    4
+#define SPH_WORK_BOUNDARY 1
+static inline PetscInt SphDomainWork(PetscInt kind)
+{
+  return kind == SPH_KIND_FLUID ? SPH_WORK_FLUID : SPH_WORK_BOUNDARY;
+}
+
 PETSC_EXTERN PetscErrorCode SphDomainCreate(SphDomain *);
+/* The first decomposition, from the work per cell of every rank's share (summed inside); the
+   particles are then generated on their owners. */
+PETSC_EXTERN PetscErrorCode SphDomainDecompose(SphDomain *, SphGrid *, SphPartition *, SphHalo *, const PetscInt work[]);
 PETSC_EXTERN PetscErrorCode SphDomainDestroy(SphDomain *);
 /* Everything up to a valid cell list and halo for this step (ghost fields fetched for kind, mass
    and id; the caller refreshes the rest with SphHaloUpdate). Fields must be restored on entry. */

@@ -13,9 +13,9 @@ typedef struct {
 
 PETSC_EXTERN PetscErrorCode SphPartitionSetFromOptions(SphPartition *);
 /* ncell[3]: cells per direction, cell index c = (k*ncell[1] + j)*ncell[0] + i.
-   count[c]: local particles per cell on this rank (summed over ranks inside).
+   count[c]: this rank's load per cell (particles, or their sweep work; summed over ranks inside).
    oldowner: previous cell-to-rank map or NULL. owner (out, every rank): new map, size ncells. */
 PETSC_EXTERN PetscErrorCode SphPartitionCells(MPI_Comm, const PetscInt ncell[3], const PetscInt count[], const PetscInt oldowner[], PetscInt owner[]);
-/* Load imbalance of the current map: max over ranks of owned particles / mean (collective). */
+/* Load imbalance: max over ranks of nlocal / mean (collective); nlocal is a particle count or work. */
 PETSC_EXTERN PetscErrorCode SphPartitionImbalance(MPI_Comm, PetscInt nlocal, PetscReal *imbalance);
 #endif

@@ -5,6 +5,7 @@
    walls, obstacles and water fit together at spacing dp; the tank walls lie outside its inner box. */
 #include <sphdem/particles.h>
 #include <sphdem/fluid.h>
+#include <sphdem/grid.h>
 
 #define SPH_MAX_BOXES 64
 
@@ -27,8 +28,11 @@ typedef struct {
 PETSC_EXTERN PetscErrorCode SphSceneSetFromOptions(SphScene *, MPI_Comm);
 /* The domain box and the automatic number of wall layers need the kernel support 2h. */
 PETSC_EXTERN PetscErrorCode SphSceneSetDomain(SphScene *, PetscReal support, MPI_Comm);
-/* Create this rank's share of the particles (before the first decomposition: id modulo size),
-   with the hydrostatic density of eq. 16 and the pressure of eq. 6. */
-PETSC_EXTERN PetscErrorCode SphSceneGenerate(SphScene *, const SphFluid *, SphParticles *);
+/* Work per cell of the scene's particles, for the first partition: each rank adds its share
+   (id modulo size) into work[ncells]; the partitioner sums over ranks. */
+PETSC_EXTERN PetscErrorCode SphSceneCountWork(SphScene *, const SphFluid *, const SphGrid *, SphParticles *, PetscInt work[]);
+/* Create the particles in the cells this rank owns (grid->owner), with the hydrostatic density of
+   eq. 16 and the pressure of eq. 6: no particle needs to move after generation. */
+PETSC_EXTERN PetscErrorCode SphSceneGenerate(SphScene *, const SphFluid *, const SphGrid *, SphParticles *);
 PETSC_EXTERN PetscErrorCode SphSceneView(SphScene *, PetscViewer);
 #endif
