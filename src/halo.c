@@ -189,13 +189,15 @@ PetscErrorCode SphHaloUpdate(SphHalo *h, const SphFields *f)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
+  /* One field at a time: PetscSF keeps a pair of pack buffers per operation in flight, so four
+     overlapping broadcasts would hold four times the ghost data in buffers. */
   PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->x, h->x, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->x, h->x, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
