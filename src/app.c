@@ -112,7 +112,11 @@ PetscErrorCode SphSimRun(SphSim *sim)
   PetscCall(SphParticlesGetGlobalSize(&sim->ps, &N));
   PetscCall(PetscPrintf(sim->comm, "Run: %" PetscInt_FMT " steps, %.3f s simulated, %.2f s wall in the loop; %.4g particle-steps/s, %.4g pair interactions/s\n", sim->ts.step, (double)sim->ts.t, sim->ts.wall_run, sim->ts.particle_steps / sim->ts.wall_run, sim->ts.pairs / sim->ts.wall_run));
   PetscCall(PetscPrintf(sim->comm, "Memory: peak resident %.1f MB over all ranks (%.0f bytes/particle); %.1f MB above start-up (%.0f bytes/particle)\n", tot[0] / 1024.0, tot[0] * 1024.0 / PetscMax(N, 1), tot[1] / 1024.0, tot[1] * 1024.0 / PetscMax(N, 1)));
-  PetscCall(PetscPrintf(sim->comm, "Domain: %" PetscInt_FMT " particles at the end, %" PetscInt_FMT " removed after leaving the domain, %" PetscInt_FMT " migrations, %" PetscInt_FMT " repartitions\n", N, sim->dom.nremoved, sim->dom.nmigrations, sim->part.nrepartitions));
+  {
+    PetscInt ng = sim->halo.ng, ngs;
+    PetscCall(MPIU_Allreduce(&ng, &ngs, 1, MPIU_INT, MPI_SUM, sim->comm));
+    PetscCall(PetscPrintf(sim->comm, "Domain: %" PetscInt_FMT " particles at the end, %" PetscInt_FMT " removed after leaving the domain, %" PetscInt_FMT " migrations, %" PetscInt_FMT " repartitions; %" PetscInt_FMT " ghosts (%.1f %% of the particles)\n", N, sim->dom.nremoved, sim->dom.nmigrations, sim->part.nrepartitions, ngs, 100.0 * ngs / PetscMax(N, 1)));
+  }
   PetscFunctionReturn(0);
 }
 
