@@ -107,7 +107,7 @@ int main(int argc, char **argv)
   SphFields       f;
   TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04;
-  PetscInt        N = 3000, nloc = 0, k = 0, nsrc, nclose, nsrc2, nclose2, nclose_tot, ng1, ng2tot, permits = 0, gpermits, maxsrc, *allsrc, *allng;
+  PetscInt        N = 3000, nsrc, nclose, nsrc2, nclose2, nclose_tot, ng1, ng2tot, permits = 0, gpermits, maxsrc, *allsrc, *allng;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, "Ghost layer test on 2-3 ranks"));
   PetscCall(SphLogRegister());
@@ -117,34 +117,18 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
 
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(PetscMemzero(&grid, sizeof(grid)));
   PetscCall(SphFluidSetFromOptions(&fl, comm));
   PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
-  PetscCall(SphGridSetFromOptions(&grid));
-  PetscCall(SphGridSetUp(&grid, comm, lo, hi, fl.kernel.support));
-  PetscCall(SphPartitionSetFromOptions(&part));
-  PetscCall(SphHaloCreate(comm, &halo));
-  PetscCall(SphDomainCreate(&dom));
-  PetscCall(SphParticlesCreate(comm, &ps));
-
-  for (PetscInt64 i = 0; i < N; i++) if (i % size == rank) nloc++;
-  PetscCall(SphParticlesSetLocalSize(&ps, nloc));
+  PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
+  PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));
-  for (PetscInt64 i = 0; i < N; i++) {
-    if (i % size != rank) continue;
-    for (int d = 0; d < 3; d++) {
-      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
-      f.v[3 * k + d]    = TestUniform(i, 6 + d) - 0.5;
-      f.vpre[3 * k + d] = 0;
-    }
+  for (PetscInt k = 0; k < f.n; k++) {
+    const PetscInt64 i = f.id[k];
+    for (int d = 0; d < 3; d++) f.v[3 * k + d] = TestUniform(i, 6 + d) - 0.5;
     f.rho[k]    = 1000.0 + 10.0 * TestUniform(i, 4);
     f.rhopre[k] = f.rho[k];
     f.p[k]      = SphFluidPressure(&fl, f.rho[k]);
     f.m[k]      = 0.064 * (1.0 + 0.1 * TestUniform(i, 5));
-    f.kind[k]   = TestKindOf(i);
-    f.id[k]     = i;
-    f.rank[k]   = rank;
-    k++;
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 

@@ -38,7 +38,7 @@ int main(int argc, char **argv)
   SphPairSet      set[2];
   TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
-  PetscInt        N = 3000, nloc = 0, k = 0;
+  PetscInt        N = 3000;
   PetscReal       loc[5] = {0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
   PetscLogDouble  pl[3], pg[3];
 
@@ -50,38 +50,22 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
 
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(PetscMemzero(&grid, sizeof(grid)));
   PetscCall(SphFluidSetFromOptions(&fl, comm));
   fl.nu    = 0;
   fl.alpha = 0;
   fl.eps   = 0;
   fl.dd    = SPH_DIFFUSION_NONE;
   PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
-  PetscCall(SphGridSetFromOptions(&grid));
-  PetscCall(SphGridSetUp(&grid, comm, lo, hi, fl.kernel.support));
-  PetscCall(SphPartitionSetFromOptions(&part));
-  PetscCall(SphHaloCreate(comm, &halo));
-  PetscCall(SphDomainCreate(&dom));
-  PetscCall(SphParticlesCreate(comm, &ps));
-
-  for (PetscInt64 i = 0; i < N; i++) if (i % size == rank) nloc++;
-  PetscCall(SphParticlesSetLocalSize(&ps, nloc));
+  PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
+  PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));
-  for (PetscInt64 i = 0; i < N; i++) {
-    if (i % size != rank) continue;
-    for (int d = 0; d < 3; d++) {
-      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
-      f.v[3 * k + d]    = f.x[3 * k + d];
-      f.vpre[3 * k + d] = 0;
-    }
+  for (PetscInt k = 0; k < f.n; k++) {
+    const PetscInt64 i = f.id[k];
+    for (int d = 0; d < 3; d++) f.v[3 * k + d] = f.x[3 * k + d];
     f.rho[k]    = 1.0 + 0.2 * TestUniform(i, 4);
     f.rhopre[k] = f.rho[k];
     f.p[k]      = pconst;
     f.m[k]      = 1.0 + 0.1 * TestUniform(i, 5);
-    f.kind[k]   = TestKindOf(i);
-    f.id[k]     = i;
-    f.rank[k]   = rank;
-    k++;
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 

@@ -69,3 +69,41 @@ PetscErrorCode TestGlobalFree(TestGlobal *G)
   PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode TestSetUpModules(MPI_Comm comm, const SphFluid *fl, const PetscReal lo[3], const PetscReal hi[3], SphGrid *grid, SphPartition *part, SphHalo *halo, SphDomain *dom, SphParticles *ps)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(grid, sizeof(*grid)));
+  PetscCall(SphGridSetFromOptions(grid));
+  PetscCall(SphGridSetUp(grid, comm, lo, hi, fl->kernel.support));
+  PetscCall(SphPartitionSetFromOptions(part));
+  PetscCall(SphHaloCreate(comm, halo));
+  PetscCall(SphDomainCreate(dom));
+  PetscCall(SphParticlesCreate(comm, ps));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TestCreateRandomParticles(SphParticles *ps, PetscInt N, const PetscReal lo[3], const PetscReal hi[3])
+{
+  SphFields f;
+  PetscInt  nloc = 0, k = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt64 i = 0; i < N; i++) if (i % ps->size == ps->rank) nloc++;
+  PetscCall(SphParticlesSetLocalSize(ps, nloc));
+  PetscCall(SphParticlesGetFields(ps, &f));
+  for (PetscInt64 i = 0; i < N; i++) {
+    if (i % ps->size != ps->rank) continue;
+    for (int d = 0; d < 3; d++) {
+      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
+      f.v[3 * k + d]    = 0;
+      f.vpre[3 * k + d] = 0;
+    }
+    f.kind[k] = TestKindOf(i);
+    f.id[k]   = i;
+    f.rank[k] = ps->rank;
+    k++;
+  }
+  PetscCall(SphParticlesRestoreFields(ps, &f));
+  PetscFunctionReturn(0);
+}

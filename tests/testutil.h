@@ -3,6 +3,8 @@
 #ifndef SPHDEM_TESTUTIL_H
 #define SPHDEM_TESTUTIL_H
 #include <sphdem/particles.h>
+#include <sphdem/domain.h>
+#include <sphdem/fluid.h>
 
 /* Deterministic uniform number in [0, 1) from (id, k), the same on any rank count. */
 PetscReal TestUniform(PetscInt64 id, int k);
@@ -19,4 +21,10 @@ typedef struct {
 /* Gather the owned particles of every rank; checks that ids 0..N-1 are each owned exactly once. */
 PetscErrorCode TestGatherAll(MPI_Comm, const SphFields *, PetscInt N, TestGlobal *);
 PetscErrorCode TestGlobalFree(TestGlobal *);
+
+/* Grid (box lo-hi, cells for fl's support), partition options, halo, domain and an empty store. */
+PetscErrorCode TestSetUpModules(MPI_Comm, const SphFluid *fl, const PetscReal lo[3], const PetscReal hi[3], SphGrid *, SphPartition *, SphHalo *, SphDomain *, SphParticles *);
+/* N particles at TestUniform positions in the box, this rank holding id mod size; sets position,
+   id, rank, kind (TestKindOf), and zero velocities; the caller sets the other fields by id. */
+PetscErrorCode TestCreateRandomParticles(SphParticles *, PetscInt N, const PetscReal lo[3], const PetscReal hi[3]);
 #endif
