@@ -217,6 +217,9 @@ static PetscErrorCode Reset(SphBody *b, SphBodyShape shape)
   PetscCall(PetscMemzero(b, sizeof(*b)));
   b->shape = shape;
   b->q[0]  = 1;
+  b->kn    = SPH_BODY_KN;
+  b->e     = SPH_BODY_RESTITUTION;
+  b->mu    = SPH_BODY_FRICTION;
   QuatToR(b->q, b->R);
   PetscFunctionReturn(0);
 }
@@ -412,6 +415,18 @@ PetscErrorCode SphBodySetGravity(SphBody *b, const PetscReal g[3])
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SphBodySetMaterial(SphBody *b, PetscReal kn, PetscReal e, PetscReal mu)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(kn > 0 && PetscIsNormalReal(kn), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body contact stiffness kn must be positive [N/m], got %g", (double)kn);
+  PetscCheck(e > 0 && e <= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body restitution coefficient must be in (0, 1], got %g", (double)e);
+  PetscCheck(mu >= 0 && PetscIsNormalReal(mu + 1), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Body friction coefficient must be >= 0, got %g", (double)mu);
+  b->kn = kn;
+  b->e  = e;
+  b->mu = mu;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphBodyDestroy(SphBody *b)
 {
   PetscFunctionBeginUser;
@@ -426,36 +441,43 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   PetscReal    radius = 0, length = 0, size[3] = {0, 0, 0}, density = 0, mass = 0, x[3], q[4] = {1, 0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0};
   PetscInt     n;
   PetscBool    set_rho, set_m, set_x, set, fixed[6] = {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE};
+  PetscReal    kn = SPH_BODY_KN, e = SPH_BODY_RESTITUTION, mu = SPH_BODY_FRICTION;
   char         path[PETSC_MAX_PATH_LEN] = "", *dofs[6];
   PetscInt     ndof = 6;
   const char  *pre = prefix ? prefix : "";
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body options", NULL);
-  PetscCall(PetscOptionsEnum("-body_shape", "Body shape", "SphBodySetFromOptions", SphBodyShapes, (PetscEnum)shape, (PetscEnum *)&shape, NULL));
-  PetscCall(PetscOptionsReal("-body_radius", "Sphere or cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
-  PetscCall(PetscOptionsReal("-body_length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
+  PetscCall(PetscOptionsEnum("-shape", "Body shape", "SphBodySetFromOptions", SphBodyShapes, (PetscEnum)shape, (PetscEnum *)&shape, NULL));
+  PetscCall(PetscOptionsReal("-radius", "Sphere or cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
+  PetscCall(PetscOptionsReal("-length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
   n = 3;
-  PetscCall(PetscOptionsRealArray("-body_size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
-  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_size takes 3 values, got %" PetscInt_FMT, pre, n);
-  PetscCall(PetscOptionsString("-body_stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
-  PetscCall(PetscOptionsReal("-body_density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
-  PetscCall(PetscOptionsReal("-body_mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
+  PetscCall(PetscOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%ssize takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsString("-stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
+  PetscCall(PetscOptionsReal("-density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
+  PetscCall(PetscOptionsReal("-mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
   n = 3;
-  PetscCall(PetscOptionsRealArray("-body_position", "Centre of mass [m] (default: the shape's own centre; for a mesh, where the file puts it)", "SphBodySetFromOptions", x, &n, &set_x));
-  PetscCheck(!set_x || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_position takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsRealArray("-position", "Centre of mass [m] (default: the shape's own centre; for a mesh, where the file puts it)", "SphBodySetFromOptions", x, &n, &set_x));
+  PetscCheck(!set_x || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sposition takes 3 values, got %" PetscInt_FMT, pre, n);
   n = 4;
-  PetscCall(PetscOptionsRealArray("-body_quaternion", "Orientation quaternion w,x,y,z, body to world (normalised)", "SphBodySetFromOptions", q, &n, &set));
-  PetscCheck(!set || n == 4, comm, PETSC_ERR_ARG_SIZ, "-%sbody_quaternion takes 4 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsRealArray("-quaternion", "Orientation quaternion w,x,y,z, body to world (normalised)", "SphBodySetFromOptions", q, &n, &set));
+  PetscCheck(!set || n == 4, comm, PETSC_ERR_ARG_SIZ, "-%squaternion takes 4 values, got %" PetscInt_FMT, pre, n);
   n = 3;
-  PetscCall(PetscOptionsRealArray("-body_velocity", "Initial velocity of the centre of mass [m/s]", "SphBodySetFromOptions", v, &n, &set));
-  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsRealArray("-velocity", "Initial velocity of the centre of mass [m/s]", "SphBodySetFromOptions", v, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%svelocity takes 3 values, got %" PetscInt_FMT, pre, n);
   n = 3;
-  PetscCall(PetscOptionsRealArray("-body_angular_velocity", "Initial angular velocity, world frame [rad/s]", "SphBodySetFromOptions", w, &n, &set));
-  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sbody_angular_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
-  PetscCall(PetscOptionsStringArray("-body_fixed", "Fixed degrees of freedom, keeping their initial velocity: any of x,y,z,rx,ry,rz (world axes)", "SphBodySetFromOptions", dofs, &ndof, &set));
+  PetscCall(PetscOptionsRealArray("-angular_velocity", "Initial angular velocity, world frame [rad/s]", "SphBodySetFromOptions", w, &n, &set));
+  PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sangular_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
+  PetscCall(PetscOptionsStringArray("-fixed", "Fixed degrees of freedom, keeping their initial velocity: any of x,y,z,rx,ry,rz (world axes)", "SphBodySetFromOptions", dofs, &ndof, &set));
   if (!set) ndof = 0;
+  PetscCall(PetscOptionsReal("-kn", "Contact normal stiffness kn (eq. 12) [N/m]", "SphBodySetFromOptions", kn, &kn, NULL));
+  PetscCall(PetscOptionsReal("-restitution", "Contact restitution coefficient e (eq. 13), in (0, 1]", "SphBodySetFromOptions", e, &e, NULL));
+  PetscCall(PetscOptionsReal("-friction", "Contact friction coefficient mu (eq. 14), >= 0; 0: no tangential force", "SphBodySetFromOptions", mu, &mu, NULL));
   PetscOptionsEnd();
+  PetscCheck(kn > 0 && PetscIsNormalReal(kn), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%skn must be positive [N/m], got %g", pre, (double)kn);
+  PetscCheck(e > 0 && e <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%srestitution must be in (0, 1], got %g", pre, (double)e);
+  PetscCheck(mu >= 0 && PetscIsNormalReal(mu + 1), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sfriction must be >= 0, got %g", pre, (double)mu);
   for (PetscInt i = 0; i < ndof; i++) {
     PetscInt k;
     for (k = 0; k < 6; k++) {
@@ -463,26 +485,29 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
       PetscCall(PetscStrcasecmp(dofs[i], DofNames[k], &match));
       if (match) break;
     }
-    PetscCheck(k < 6, comm, PETSC_ERR_ARG_WRONG, "-%sbody_fixed: unknown degree of freedom \"%s\" (use x, y, z, rx, ry, rz)", pre, dofs[i]);
+    PetscCheck(k < 6, comm, PETSC_ERR_ARG_WRONG, "-%sfixed: unknown degree of freedom \"%s\" (use x, y, z, rx, ry, rz)", pre, dofs[i]);
     fixed[k] = PETSC_TRUE;
     PetscCall(PetscFree(dofs[i]));
   }
-  PetscCheck(set_rho != set_m, comm, PETSC_ERR_ARG_WRONG, "Give exactly one of -%sbody_density and -%sbody_mass", pre, pre);
+  PetscCheck(set_rho != set_m, comm, PETSC_ERR_ARG_WRONG, "Give exactly one of -%sdensity and -%smass", pre, pre);
+  PetscCheck(!set_rho || (density > 0 && PetscIsNormalReal(density)), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sdensity must be positive [kg/m^3], got %g", pre, (double)density);
+  PetscCheck(!set_m || (mass > 0 && PetscIsNormalReal(mass)), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%smass must be positive [kg], got %g", pre, (double)mass);
+  PetscCheck(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%squaternion must be a nonzero 4-vector w,x,y,z, got 0,0,0,0", pre);
   switch (shape) {
   case SPH_BODY_SPHERE:
-    PetscCheck(radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_radius must be positive for a sphere [m], got %g", pre, (double)radius);
+    PetscCheck(radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sradius must be positive for a sphere [m], got %g", pre, (double)radius);
     PetscCall(SphBodySetSphere(b, radius));
     break;
   case SPH_BODY_BOX:
-    PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_size must be three positive lengths for a box [m]", pre);
+    PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%ssize must be three positive lengths for a box [m]", pre);
     PetscCall(SphBodySetBox(b, size));
     break;
   case SPH_BODY_CYLINDER:
-    PetscCheck(radius > 0 && length > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sbody_radius and -%sbody_length must be positive for a cylinder [m], got %g and %g", pre, pre, (double)radius, (double)length);
+    PetscCheck(radius > 0 && length > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sradius and -%slength must be positive for a cylinder [m], got %g and %g", pre, pre, (double)radius, (double)length);
     PetscCall(SphBodySetCylinder(b, radius, length));
     break;
   case SPH_BODY_MESH:
-    PetscCheck(path[0], comm, PETSC_ERR_ARG_WRONG, "A mesh body needs -%sbody_stl <file>", pre);
+    PetscCheck(path[0], comm, PETSC_ERR_ARG_WRONG, "A mesh body needs -%sstl <file>", pre);
     PetscCall(SphBodySetSTL(b, comm, path));
     break;
   }
@@ -490,6 +515,7 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   else PetscCall(SphBodySetMass(b, mass));
   PetscCall(SphBodySetState(b, set_x ? x : NULL, q, v, w));
   PetscCall(SphBodySetFixed(b, fixed));
+  PetscCall(SphBodySetMaterial(b, kn, e, mu));
   PetscFunctionReturn(0);
 }
 
@@ -512,6 +538,7 @@ PetscErrorCode SphBodyView(const SphBody *b, PetscViewer viewer)
   }
   PetscCall(PetscViewerASCIIPrintf(viewer, "\n  volume %.6g m^3, density %.6g kg/m^3, mass %.6g kg\n", (double)b->volume, (double)b->density, (double)b->mass));
   PetscCall(PetscViewerASCIIPrintf(viewer, "  inertia about the centre of mass, body frame [kg m^2]: [%.6g %.6g %.6g; %.6g %.6g %.6g; %.6g %.6g %.6g]\n", (double)b->Ib[0], (double)b->Ib[1], (double)b->Ib[2], (double)b->Ib[3], (double)b->Ib[4], (double)b->Ib[5], (double)b->Ib[6], (double)b->Ib[7], (double)b->Ib[8]));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  contact material: kn %g N/m, restitution %g, friction %g\n", (double)b->kn, (double)b->e, (double)b->mu));
   PetscCall(PetscViewerASCIIPrintf(viewer, "  principal moments %.6g, %.6g, %.6g kg m^2 about body axes (%.4f, %.4f, %.4f), (%.4f, %.4f, %.4f), (%.4f, %.4f, %.4f)\n", (double)b->Ip[0], (double)b->Ip[1], (double)b->Ip[2], (double)b->axes[0], (double)b->axes[3], (double)b->axes[6], (double)b->axes[1], (double)b->axes[4], (double)b->axes[7], (double)b->axes[2], (double)b->axes[5], (double)b->axes[8]));
   {
     PetscBool any = PETSC_FALSE;

@@ -1,8 +1,10 @@
 #include <sphdem/log.h>
 
 PetscClassId  SPH_CLASSID;
+PetscLogEvent SPH_ContactLaw;
 PetscLogEvent SPH_Setup, SPH_Partition, SPH_Migrate, SPH_Sort, SPH_HaloBuild, SPH_HaloUpdate,
-  SPH_CellList, SPH_FluidPairs, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output;
+  SPH_CellList, SPH_FluidPairs, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output,
+  SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
 
 PetscErrorCode SphLogRegister(void)
 {
@@ -24,5 +26,10 @@ PetscErrorCode SphLogRegister(void)
   PetscCall(PetscLogEventRegister("SphTimeStep", SPH_CLASSID, &SPH_TimeStep));
   PetscCall(PetscLogEventRegister("SphDiagnostics", SPH_CLASSID, &SPH_Diagnostics));
   PetscCall(PetscLogEventRegister("SphOutput", SPH_CLASSID, &SPH_Output));
+  PetscCall(PetscLogEventRegister("SphContactLaw", SPH_CLASSID, &SPH_ContactLaw));
+  PetscCall(PetscLogEventRegister("SphBodyFluidForce", SPH_CLASSID, &SPH_BodyFluidForce));
+  PetscCall(PetscLogEventRegister("SphContactSearch", SPH_CLASSID, &SPH_ContactSearch));
+  PetscCall(PetscLogEventRegister("SphBodyReduce", SPH_CLASSID, &SPH_BodyReduce));
+  PetscCall(PetscLogEventRegister("SphBodyMotion", SPH_CLASSID, &SPH_BodyMotion));
   PetscFunctionReturn(0);
 }

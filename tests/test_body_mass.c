@@ -15,7 +15,9 @@
    - a missing file, a hole, a flipped triangle, truncated binary (with and without a "solid" header)
      and ASCII files and a directory fail
      on every rank with the file named and the fault said; an open mesh fails SphBodySetMesh;
-   - SphBodySetFromOptions with a prefix (mesh body from STL, given mass, fixed dofs). */
+   - SphBodySetFromOptions with a prefix (mesh body from STL, given mass, fixed dofs, contact
+     material defaults kn 1e5, e 0.5, mu 0 and given values); an out-of-range -<prefix>restitution,
+     -<prefix>kn, -<prefix>friction each fail with a message naming the prefixed option. */
 #include <sphdem/body.h>
 #include <sphdem/stl.h>
 #include <sphdem/log.h>
@@ -428,31 +430,39 @@ static PetscErrorCode FromOptions(void)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&b, sizeof(b)));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/box_binary.stl", data_dir));
-  PetscCall(PetscOptionsSetValue(NULL, "-b1_body_shape", "mesh"));
-  PetscCall(PetscOptionsSetValue(NULL, "-b1_body_stl", path));
-  PetscCall(PetscOptionsSetValue(NULL, "-b1_body_mass", "3"));
-  PetscCall(PetscOptionsSetValue(NULL, "-b1_body_velocity", "1,2,3"));
-  PetscCall(PetscOptionsSetValue(NULL, "-b1_body_fixed", "z,RX"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_shape", "mesh"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_stl", path));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_mass", "3"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_velocity", "1,2,3"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_fixed", "z,RX"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_kn", "2.5e4"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_restitution", "0.8"));
+  PetscCall(PetscOptionsSetValue(NULL, "-b1_friction", "0.3"));
   PetscCall(SphBodySetFromOptions(&b, PETSC_COMM_WORLD, "b1_"));
+  PetscCheck(b.kn == 2.5e4 && b.e == 0.8 && b.mu == 0.3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: material kn %g, e %g, mu %g instead of 2.5e4, 0.8, 0.3", (double)b.kn, (double)b.e, (double)b.mu);
   J[0] = 3 * (1 + 0.25) / 12.0;
   J[4] = 3 * (4 + 0.25) / 12.0;
   J[8] = 3 * (4 + 1) / 12.0;
   PetscCheck(b.mass == 3 && TensorErr(b.Ib, J) <= 1e-12 && VecErr(b.x, (PetscReal[3]){0.25, -0.5, 1.0}, 1) <= 1e-15, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: mesh body of mass %g at (%g, %g, %g)", (double)b.mass, (double)b.x[0], (double)b.x[1], (double)b.x[2]);
-  PetscCheck(b.fixed[SPH_DOF_Z] && b.fixed[SPH_DOF_RX] && !b.fixed[SPH_DOF_X] && !b.fixed[SPH_DOF_RZ] && b.vfix[2] == 3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: -b1_body_fixed z,RX not applied");
+  PetscCheck(b.fixed[SPH_DOF_Z] && b.fixed[SPH_DOF_RX] && !b.fixed[SPH_DOF_X] && !b.fixed[SPH_DOF_RZ] && b.vfix[2] == 3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: -b1_fixed z,RX not applied");
   PetscCall(SphBodyView(&b, PETSC_VIEWER_STDOUT_WORLD));
-  PetscCall(PetscOptionsClearValue(NULL, "-b1_body_shape"));
-  PetscCall(PetscOptionsClearValue(NULL, "-b1_body_stl"));
-  PetscCall(PetscOptionsClearValue(NULL, "-b1_body_mass"));
-  PetscCall(PetscOptionsClearValue(NULL, "-b1_body_velocity"));
-  PetscCall(PetscOptionsClearValue(NULL, "-b1_body_fixed"));
-  /* a cylinder, unprefixed */
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_shape"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_stl"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_mass"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_velocity"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_fixed"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_kn"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_restitution"));
+  PetscCall(PetscOptionsClearValue(NULL, "-b1_friction"));
+  /* a cylinder, prefix body_ (so the options read -body_shape ...) */
   PetscCall(PetscOptionsSetValue(NULL, "-body_shape", "cylinder"));
   PetscCall(PetscOptionsSetValue(NULL, "-body_radius", "0.1"));
   PetscCall(PetscOptionsSetValue(NULL, "-body_length", "0.5"));
   PetscCall(PetscOptionsSetValue(NULL, "-body_density", "2700"));
   PetscCall(PetscOptionsSetValue(NULL, "-body_position", "1,2,3"));
   PetscCall(PetscOptionsSetValue(NULL, "-body_quaternion", "0,0,0,2"));
-  PetscCall(SphBodySetFromOptions(&b, PETSC_COMM_WORLD, NULL));
+  PetscCall(SphBodySetFromOptions(&b, PETSC_COMM_WORLD, "body_"));
+  PetscCheck(b.kn == SPH_BODY_KN && b.e == SPH_BODY_RESTITUTION && b.mu == SPH_BODY_FRICTION && b.kn == 1e5 && b.e == 0.5 && b.mu == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: default material kn %g, e %g, mu %g instead of 1e5, 0.5, 0", (double)b.kn, (double)b.e, (double)b.mu);
   PetscCheck(b.shape == SPH_BODY_CYLINDER && RelErr(b.mass, 2700 * PETSC_PI * 0.005) <= 1e-14 && b.x[2] == 3 && b.q[3] == 1 && b.R[0] == -1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: cylinder of mass %g at z = %g, q = (%g, %g, %g, %g)", (double)b.mass, (double)b.x[2], (double)b.q[0], (double)b.q[1], (double)b.q[2], (double)b.q[3]);
   PetscCall(SphBodyView(&b, PETSC_VIEWER_STDOUT_WORLD));
   PetscCall(PetscOptionsClearValue(NULL, "-body_shape"));
@@ -462,6 +472,28 @@ static PetscErrorCode FromOptions(void)
   PetscCall(PetscOptionsClearValue(NULL, "-body_position"));
   PetscCall(PetscOptionsClearValue(NULL, "-body_quaternion"));
   PetscCall(SphBodyDestroy(&b));
+  /* out-of-range material: each fails naming the prefixed option */
+  {
+    const char *bad[][2] = {{"-b2_restitution", "1.5"}, {"-b2_restitution", "0"}, {"-b2_kn", "-1"}, {"-b2_friction", "-0.1"}};
+    for (size_t k = 0; k < sizeof(bad) / sizeof(bad[0]); k++) {
+      char           msg[1024] = "";
+      PetscErrorCode ierr;
+      PetscCall(PetscOptionsSetValue(NULL, "-b2_shape", "sphere"));
+      PetscCall(PetscOptionsSetValue(NULL, "-b2_radius", "0.1"));
+      PetscCall(PetscOptionsSetValue(NULL, "-b2_density", "1000"));
+      PetscCall(PetscOptionsSetValue(NULL, bad[k][0], bad[k][1]));
+      PetscCall(PetscPushErrorHandler(KeepMessage, msg));
+      ierr = SphBodySetFromOptions(&b, PETSC_COMM_WORLD, "b2_");
+      PetscCall(PetscPopErrorHandler());
+      PetscCheck(ierr == PETSC_ERR_ARG_OUTOFRANGE && strstr(msg, bad[k][0]), PETSC_COMM_SELF, PETSC_ERR_PLIB, "options: %s %s accepted or not named (error %d, \"%s\")", bad[k][0], bad[k][1], (int)ierr, msg);
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  %s %s fails: %s\n", bad[k][0], bad[k][1], msg));
+      PetscCall(PetscOptionsClearValue(NULL, bad[k][0]));
+      PetscCall(SphBodyDestroy(&b));
+    }
+    PetscCall(PetscOptionsClearValue(NULL, "-b2_shape"));
+    PetscCall(PetscOptionsClearValue(NULL, "-b2_radius"));
+    PetscCall(PetscOptionsClearValue(NULL, "-b2_density"));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -42,6 +42,8 @@ typedef struct {
   PetscBool    fixed[6];       /* a fixed dof keeps its velocity component (v or w, world) at vfix / wfix */
   PetscReal    vfix[3], wfix[3];
   PetscReal    g[3];           /* [m/s^2] */
+  /* contact material (paper eqs. 12-15, contact.h): normal stiffness, restitution, friction */
+  PetscReal    kn, e, mu;      /* [N/m], in (0, 1], >= 0; defaults 1e5, 0.5, 0 (the paper's) */
   /* state */
   PetscReal    x[3], q[4], v[3], w[3], L[3];
   PetscReal    R[9];           /* R(q), row-major: body to world */
@@ -50,7 +52,11 @@ typedef struct {
   PetscBool    predicted;
 } SphBody;
 
-/* Shapes. Each resets the body: no mass yet, at rest at the shape's centre, unrotated, no fixed dof. */
+/* Shapes. Each resets the body: no mass yet, at rest at the shape's centre, unrotated, no fixed dof,
+   the default contact material (SPH_BODY_KN, SPH_BODY_RESTITUTION, SPH_BODY_FRICTION). */
+#define SPH_BODY_KN          1.0e5
+#define SPH_BODY_RESTITUTION 0.5
+#define SPH_BODY_FRICTION    0.0
 PETSC_EXTERN PetscErrorCode SphBodySetSphere(SphBody *, PetscReal radius);
 PETSC_EXTERN PetscErrorCode SphBodySetBox(SphBody *, const PetscReal size[3]);
 PETSC_EXTERN PetscErrorCode SphBodySetCylinder(SphBody *, PetscReal radius, PetscReal length);
@@ -70,9 +76,13 @@ PETSC_EXTERN PetscErrorCode SphBodySetState(SphBody *, const PetscReal x[3], con
 /* fixed[SphBodyDof]; the current v and w components are the values kept. */
 PETSC_EXTERN PetscErrorCode SphBodySetFixed(SphBody *, const PetscBool fixed[6]);
 PETSC_EXTERN PetscErrorCode SphBodySetGravity(SphBody *, const PetscReal g[3]);
-/* Options -[prefix]body_shape sphere|box|cylinder|mesh, -body_radius, -body_size, -body_length,
-   -body_stl, -body_density or -body_mass, -body_position, -body_quaternion, -body_velocity,
-   -body_angular_velocity, -body_fixed x,y,z,rx,ry,rz (any of). Collective (reads the STL file). */
+/* Contact material: kn > 0 [N/m], restitution e in (0, 1], friction mu >= 0. */
+PETSC_EXTERN PetscErrorCode SphBodySetMaterial(SphBody *, PetscReal kn, PetscReal e, PetscReal mu);
+/* Options, all with the prefix (the application uses body0_, body1_, ...):
+   -[prefix]shape sphere|box|cylinder|mesh, -[prefix]radius, -[prefix]size, -[prefix]length,
+   -[prefix]stl, -[prefix]density or -[prefix]mass, -[prefix]position, -[prefix]quaternion,
+   -[prefix]velocity, -[prefix]angular_velocity, -[prefix]fixed x,y,z,rx,ry,rz (any of),
+   -[prefix]kn, -[prefix]restitution, -[prefix]friction. Collective (reads the STL file). */
 PETSC_EXTERN PetscErrorCode SphBodySetFromOptions(SphBody *, MPI_Comm, const char prefix[]);
 PETSC_EXTERN PetscErrorCode SphBodyView(const SphBody *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphBodyDestroy(SphBody *);

@@ -16,6 +16,11 @@ PETSC_EXTERN PetscLogEvent SPH_Integrate;    /* predictor and corrector updates,
 PETSC_EXTERN PetscLogEvent SPH_TimeStep;     /* adaptive time step and its reduction */
 PETSC_EXTERN PetscLogEvent SPH_Diagnostics;  /* energies, extrema, monitor line */
 PETSC_EXTERN PetscLogEvent SPH_Output;       /* HDF5, XDMF and CSV output */
+PETSC_EXTERN PetscLogEvent SPH_ContactLaw;     /* contact patch forces (eqs. 12-15) and their history */
+PETSC_EXTERN PetscLogEvent SPH_BodyFluidForce; /* fluid force and torque on each body (eq. 10) */
+PETSC_EXTERN PetscLogEvent SPH_ContactSearch;  /* surface-sphere pairs in contact, patch sums */
+PETSC_EXTERN PetscLogEvent SPH_BodyReduce;     /* the one reduction of body totals per evaluation */
+PETSC_EXTERN PetscLogEvent SPH_BodyMotion;     /* Newton-Euler and placing the surface particles */
 
 PETSC_EXTERN PetscErrorCode SphLogRegister(void);
 #endif
