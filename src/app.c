@@ -62,16 +62,24 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphIOCreate(sim->comm, &sim->io));
   PetscCall(SphIOSetFromOptions(sim->io));
   PetscCall(SphTSSetFromOptions(&sim->ts, sim->comm));
+  PetscCall(SphBodiesSetFromOptions(&sim->bodies, sim->comm));
+  PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
   PetscCall(RejectLeftoverOptions(sim->comm));
 
-  PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g));
+  sim->has_fluid = sim->scene.nfluid > 0 ? PETSC_TRUE : PETSC_FALSE;
+  PetscCheck(sim->has_fluid || sim->bodies.n, sim->comm, PETSC_ERR_ARG_WRONG, "The scene is empty: it has neither water (-fluid_boxes) nor bodies (-body_count); see -help, or an options file in examples/");
+  /* without water there is no sound speed to derive, and no SPH sweep to run (only its kernel
+     support still sizes the cells) */
+  PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));
+  PetscCall(SphBodiesSetUp(&sim->bodies, sim->scene.dp, sim->scene.g, sim->comm));
+  sim->scene.bodies = &sim->bodies;
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
-  PetscCall(SphParticlesCreate(sim->comm, &sim->ps));
+  PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));
   PetscCall(SphHaloCreate(sim->comm, &sim->halo));
   PetscCall(SphDomainCreate(&sim->dom));
   {
@@ -84,14 +92,25 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
     PetscCall(PetscFree(work));
   }
   PetscCall(SphSceneGenerate(&sim->scene, &sim->fluid, &sim->grid, &sim->ps));
+  PetscCall(SphBodiesFreeSamples(&sim->bodies));
+  PetscCall(SphCouplingSetUp(&sim->coupling, &sim->bodies, &sim->scene));
 
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
   PetscCall(SphSceneView(&sim->scene, v));
-  PetscCall(SphFluidView(&sim->fluid, v));
+  if (sim->has_fluid) PetscCall(SphFluidView(&sim->fluid, v));
+  else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
+  PetscCall(SphBodiesView(&sim->bodies, v));
   PetscCall(SphGridView(&sim->grid, v));
   PetscCall(SphTSView(&sim->ts, v));
   PetscCall(SphIOView(sim->io, v));
   PetscCall(SphIOSetUp(sim->io));
+  {
+    const char *dir;
+    PetscBool   none;
+    PetscCall(SphIOGetDirectory(sim->io, &dir));
+    PetscCall(SphIOIsOff(sim->io, &none));
+    PetscCall(SphBodyIOSetUp(&sim->bodyio, sim->comm, dir, sim->bodies.out_interval, (PetscBool)(sim->bodies.n > 0 && !none)));
+  }
   PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -129,5 +148,8 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphDomainDestroy(&sim->dom));
   PetscCall(SphGridDestroy(&sim->grid));
   PetscCall(SphFluidDestroy(&sim->fluid));
+  PetscCall(SphBodyIODestroy(&sim->bodyio));
+  PetscCall(SphCouplingDestroy(&sim->coupling));
+  PetscCall(SphBodiesDestroy(&sim->bodies));
   PetscFunctionReturn(0);
 }

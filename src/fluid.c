@@ -48,13 +48,15 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const PetscReal g[3])
+PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const PetscReal g[3], PetscBool active)
 {
   PetscFunctionBeginUser;
+  fl->active = active;
   fl->dp = dp;
   fl->h  = fl->hfac * PetscSqrtReal(3.0) * dp;
   for (int d = 0; d < 3; d++) fl->g[d] = g[d];
   fl->gmag = PetscSqrtReal(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (!active && fl->c0 <= 0) fl->c0 = 1.0; /* no water: only the kernel support is used (cell size) */
   if (fl->c0 <= 0) {
     if (fl->vref <= 0) fl->vref = 2.0 * PetscSqrtReal(PetscMax(fl->gmag * depth, 0.0));
     PetscCheck(fl->vref > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE, "Cannot derive the sound speed: no water depth or no gravity; give -sph_c0 or -sph_vref");

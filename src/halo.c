@@ -28,6 +28,7 @@ PetscErrorCode SphHaloDestroy(SphHalo *h)
   PetscCall(HaloFreeTopology(h));
   PetscCall(PetscFree4(h->x, h->v, h->rho, h->p));
   PetscCall(PetscFree4(h->m, h->kind, h->cell, h->id));
+  PetscCall(PetscFree(h->body));
   PetscCall(PetscFree(h->sendbuf));
   PetscCall(PetscFree(h->recvbuf));
   PetscCall(PetscSFDestroy(&h->sf));
@@ -86,15 +87,17 @@ PetscErrorCode SphHaloSetUpTopology(SphHalo *h, const SphGrid *g)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode HaloReserve(SphHalo *h, PetscInt ng)
+static PetscErrorCode HaloReserve(SphHalo *h, PetscInt ng, PetscBool bodies)
 {
   PetscFunctionBeginUser;
-  if (ng <= h->cap) PetscFunctionReturn(0);
+  if (ng <= h->cap && (!bodies || h->body)) PetscFunctionReturn(0);
   PetscCall(PetscFree4(h->x, h->v, h->rho, h->p));
   PetscCall(PetscFree4(h->m, h->kind, h->cell, h->id));
+  PetscCall(PetscFree(h->body));
   h->cap = ng + ng / 10 + 64;
   PetscCall(PetscMalloc4(3 * h->cap, &h->x, 3 * h->cap, &h->v, h->cap, &h->rho, h->cap, &h->p));
   PetscCall(PetscMalloc4(h->cap, &h->m, h->cap, &h->kind, h->cap, &h->cell, h->cap, &h->id));
+  if (bodies) PetscCall(PetscMalloc1(h->cap, &h->body));
   PetscFunctionReturn(0);
 }
 
@@ -159,7 +162,7 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
 
   /* Ghosts in arrival order: each sender's stream is sorted by cell and a cell has one owner, so
      every ghost cell is one contiguous run. */
-  PetscCall(HaloReserve(h, nrecv));
+  PetscCall(HaloReserve(h, nrecv, f->body ? PETSC_TRUE : PETSC_FALSE));
   h->ng = nrecv;
   PetscCall(PetscMalloc1(nrecv, &remote));
   for (PetscInt q = 0; q < h->nnbr; q++)
@@ -180,6 +183,10 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->m, h->m, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_INT, f->kind, h->kind, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_INT64, f->id, h->id, MPI_REPLACE));
+  if (f->body) {
+    PetscCall(PetscSFBcastBegin(h->sf, MPIU_INT, f->body, h->body, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(h->sf, MPIU_INT, f->body, h->body, MPI_REPLACE));
+  }
   PetscCall(SphGridAddSortedSet(g, h->ng, h->cell, PETSC_FALSE));
   PetscCall(PetscLogEventEnd(SPH_HaloBuild, 0, 0, 0, 0));
   PetscFunctionReturn(0);

@@ -22,6 +22,7 @@ typedef struct {
   PetscReal  time;
   PetscInt64 n; /* global particle count */
   char       file[SPH_IO_NAME_LEN];
+  PetscBool  has_body; /* the file has /body */
 } SphIOEntry;
 
 struct _n_SphIO {
@@ -248,6 +249,7 @@ static int WriteXdmf(SphIO io)
     XdmfAttribute(fp, e, "kind", "Scalar", 1, "Int", 4);
     XdmfAttribute(fp, e, "rank", "Scalar", 1, "Int", 4);
     XdmfAttribute(fp, e, "id", "Scalar", 1, "Int", 8);
+    if (e->has_body) XdmfAttribute(fp, e, "body", "Scalar", 1, "Int", 4);
     fprintf(fp, "      </Grid>\n");
   }
   fprintf(fp, "    </Grid>\n  </Domain>\n</Xdmf>\n");
@@ -295,6 +297,7 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
   e       = &io->out[io->nout];
   e->time = t;
   e->n    = nglob;
+  e->has_body = f->body ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscSNPrintf(e->file, sizeof(e->file), "particles_%05" PetscInt_FMT ".h5", io->nout));
   PetscCall(PetscSNPrintf(fname, sizeof(fname), "%s/%s", io->dir, e->file));
 
@@ -331,6 +334,10 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
     if (f->rank) for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->rank[i];
     else for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)io->rank;
     PetscCall(WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    if (f->body) { /* scenes with bodies: each particle's body index, -1 for fluid and walls */
+      for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->body[i];
+      PetscCall(WriteDataset(fid, dxpl, "body", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    }
     PetscCall(WriteAttribute(fid, "time", F64, D, &time64, fname));
     PetscCall(WriteAttribute(fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step64, fname));
   }
@@ -364,6 +371,13 @@ PetscErrorCode SphIOWriteDiagnostics(SphIO io, const SphDiagnostics *d)
   if (fflush(io->csv) != 0) bad = 1;
   PetscCheck(!bad, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot write %s/diagnostics.csv: %s", io->dir, strerror(errno));
   PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOIsOff(SphIO io, PetscBool *none)
+{
+  PetscFunctionBeginUser;
+  *none = io->none;
   PetscFunctionReturn(0);
 }
 

@@ -22,14 +22,19 @@ static const SphFieldSpec sph_fields[] = {
   {SPH_FIELD_KIND,     1, PETSC_INT },
   {SPH_FIELD_VELPRE,   3, PETSC_REAL},
   {SPH_FIELD_RHOPRE,   1, PETSC_REAL},
+  /* registered only in scenes with rigid bodies (a scene without them carries no body fields) */
+  {SPH_FIELD_BODY,     1, PETSC_INT },
+  {SPH_FIELD_BODYOFF,  3, PETSC_REAL},
 };
-#define SPH_NFIELDS ((PetscInt)(sizeof(sph_fields) / sizeof(sph_fields[0])))
+#define SPH_NFIELDS_ALL ((PetscInt)(sizeof(sph_fields) / sizeof(sph_fields[0])))
+#define SPH_NFIELDS(ps) ((ps)->with_bodies ? SPH_NFIELDS_ALL : SPH_NFIELDS_ALL - 2)
 
-PetscErrorCode SphParticlesCreate(MPI_Comm comm, SphParticles *ps)
+PetscErrorCode SphParticlesCreate(MPI_Comm comm, PetscBool with_bodies, SphParticles *ps)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(ps, sizeof(*ps)));
   ps->comm = comm;
+  ps->with_bodies = with_bodies;
   PetscCallMPI(MPI_Comm_rank(comm, &ps->rank));
   PetscCallMPI(MPI_Comm_size(comm, &ps->size));
   PetscCall(DMCreate(comm, &ps->sw));
@@ -38,7 +43,7 @@ PetscErrorCode SphParticlesCreate(MPI_Comm comm, SphParticles *ps)
   PetscCall(DMSetDimension(ps->sw, 3));
   PetscCall(DMSwarmSetType(ps->sw, DMSWARM_BASIC));
   PetscCall(DMSwarmInitializeFieldRegister(ps->sw));
-  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(DMSwarmRegisterPetscDatatypeField(ps->sw, sph_fields[f].name, sph_fields[f].bs, sph_fields[f].type));
+  for (PetscInt f = 0; f < SPH_NFIELDS(ps); f++) PetscCall(DMSwarmRegisterPetscDatatypeField(ps->sw, sph_fields[f].name, sph_fields[f].bs, sph_fields[f].type));
   PetscCall(DMSwarmFinalizeFieldRegister(ps->sw));
   PetscCall(DMSwarmSetLocalSizes(ps->sw, 0, SPH_SWARM_BUFFER));
   PetscFunctionReturn(0);
@@ -92,6 +97,13 @@ PetscErrorCode SphParticlesGetFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
+  if (ps->with_bodies) {
+    PetscCall(DMSwarmGetField(sw, SPH_FIELD_BODY, NULL, NULL, (void **)&f->body));
+    PetscCall(DMSwarmGetField(sw, SPH_FIELD_BODYOFF, NULL, NULL, (void **)&f->xb));
+  } else {
+    f->body = NULL;
+    f->xb   = NULL;
+  }
   PetscCall(DMSwarmGetField(sw, DMSwarmField_pid, &bs, &t, (void **)&f->id));
   PetscCheck(t == PETSC_INT64 && bs == 1, PETSC_COMM_SELF, PETSC_ERR_LIB, "DMSwarm_pid is not a PetscInt64 field in this PETSc");
   PetscCall(DMSwarmGetField(sw, DMSwarmField_rank, &bs, &t, (void **)&f->rank));
@@ -114,6 +126,10 @@ PetscErrorCode SphParticlesRestoreFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
+  if (ps->with_bodies) {
+    PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_BODY, NULL, NULL, (void **)&f->body));
+    PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_BODYOFF, NULL, NULL, (void **)&f->xb));
+  }
   PetscCall(DMSwarmRestoreField(sw, DMSwarmField_pid, NULL, NULL, (void **)&f->id));
   PetscCall(DMSwarmRestoreField(sw, DMSwarmField_rank, NULL, NULL, (void **)&f->rank));
   PetscCall(PetscMemzero(f, sizeof(*f)));
@@ -166,7 +182,7 @@ PetscErrorCode SphParticlesPermute(SphParticles *ps, const PetscInt perm[])
     ps->perm_buf_size = (size_t)(1.2 * n + 64) / 8;
     PetscCall(PetscMalloc(ps->perm_buf_size, &ps->perm_buf));
   }
-  for (PetscInt f = 0; f < SPH_NFIELDS; f++) PetscCall(PermuteField(ps, sph_fields[f].name, n, perm, ps->perm_buf));
+  for (PetscInt f = 0; f < SPH_NFIELDS(ps); f++) PetscCall(PermuteField(ps, sph_fields[f].name, n, perm, ps->perm_buf));
   PetscCall(PermuteField(ps, DMSwarmField_pid, n, perm, ps->perm_buf));
   /* the rank field is the same for every owned particle: nothing to move */
   PetscFunctionReturn(0);

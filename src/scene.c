@@ -55,8 +55,6 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   PetscCheck(lo_set == hi_set, comm, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
   if (sc->has_tank)
     for (int d = 0; d < 3; d++) PetscCheck(sc->tank_size[d] >= 2 * sc->dp, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size must be at least 2 dp in every direction, got %g in %c", (double)sc->tank_size[d], "xyz"[d]);
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-help", &set));
-  PetscCheck(set || sc->nfluid > 0 || sc->has_tank || sc->nobstacle > 0, comm, PETSC_ERR_ARG_WRONG, "The scene is empty: give -fluid_boxes, -tank_size or -obstacle_boxes (see -help, or an options file in examples/)");
   for (PetscInt b = 0; b < sc->nfluid; b++) {
     const PetscReal *B = &sc->fluid[6 * b];
     sc->depth = PetscMax(sc->depth, B[5] - B[2]);
@@ -135,6 +133,12 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
     const PetscReal *B = b < sc->nfluid ? &sc->fluid[6 * b] : &sc->obstacle[6 * (b - sc->nfluid)];
     for (int d = 0; d < 3; d++) { lo[d] = PetscMin(lo[d], B[d]); hi[d] = PetscMax(hi[d], B[3 + d]); }
   }
+  if (sc->bodies)
+    for (PetscInt k = 0; k < sc->bodies->n; k++)
+      for (int d = 0; d < 3; d++) {
+        lo[d] = PetscMin(lo[d], sc->bodies->b[k].x[d] - sc->bodies->rbound[k]);
+        hi[d] = PetscMax(hi[d], sc->bodies->b[k].x[d] + sc->bodies->rbound[k]);
+      }
   for (int d = 0; d < 3; d++) {
     sc->domain_lo[d] = lo[d] - support;
     sc->domain_hi[d] = hi[d] + support;
@@ -170,14 +174,12 @@ typedef struct {
   PetscInt64     id;     /* canonical id of the next accepted point */
 } Emitter;
 
-static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscInt i[3], SphKind kind)
+/* One particle at x; body >= 0 with its body-frame offset xb for a surface particle. */
+static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscReal x[3], SphKind kind, PetscInt body, const PetscReal xb[3])
 {
-  PetscReal x[3];
-
   PetscFunctionBeginUser;
   const PetscInt64 id = em->id++;
-  for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
-  const PetscInt c = SphGridCellOf(em->grid, x);
+  const PetscInt   c  = SphGridCellOf(em->grid, x);
   PetscCheck(c >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Particle %lld at (%g, %g, %g) m lies outside the domain box: widen -domain_lo/-domain_hi", (long long)id, (double)x[0], (double)x[1], (double)x[2]);
   if (em->mode == EMIT_WORK) {
     if (id % em->ps->size == em->ps->rank) em->work[c] += SphDomainWork(kind);
@@ -186,15 +188,36 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
   if (em->grid->owner[c] != em->ps->rank) PetscFunctionReturn(0);
   if (em->mode == EMIT_COUNT) { em->nlocal++; PetscFunctionReturn(0); }
   const PetscInt k = em->nlocal++;
-  const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
   for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; em->f.vpre[3 * k + d] = 0; }
-  em->f.rho[k]    = SphFluidHydrostaticDensity(fl, depth);
+  if (sc->nfluid) {
+    const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
+    em->f.rho[k] = SphFluidHydrostaticDensity(fl, depth);
+    em->f.p[k]   = SphFluidPressure(fl, em->f.rho[k]);
+  } else { /* no water: the surface particles are DEM spheres only */
+    em->f.rho[k] = fl->rho0;
+    em->f.p[k]   = 0;
+  }
   em->f.rhopre[k] = em->f.rho[k];
-  em->f.p[k]      = SphFluidPressure(fl, em->f.rho[k]);
-  em->f.m[k]      = fl->rho0 * sc->dp * sc->dp * sc->dp;
-  em->f.kind[k]   = kind;
-  em->f.id[k]     = id;
-  em->f.rank[k]   = em->ps->rank;
+  /* surface particles too carry a fluid particle's mass: at spacing dp/2 in one layer that is the
+     mass per area of four wall layers, what the kernel support next to a wall needs */
+  em->f.m[k]    = fl->rho0 * sc->dp * sc->dp * sc->dp * (body >= 0 ? sc->bodies->mass_factor : 1.0);
+  em->f.kind[k] = kind;
+  em->f.id[k]   = id;
+  em->f.rank[k] = em->ps->rank;
+  if (em->f.body) {
+    em->f.body[k] = body;
+    for (int d = 0; d < 3; d++) em->f.xb[3 * k + d] = body >= 0 ? xb[d] : 0;
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscInt i[3], SphKind kind)
+{
+  PetscReal x[3];
+
+  PetscFunctionBeginUser;
+  for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
+  PetscCall(EmitterPushPoint(em, sc, fl, x, kind, -1, NULL));
   PetscFunctionReturn(0);
 }
 
@@ -204,12 +227,13 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
   IBox     outer = {{0}, {0}}, inner = {{0}, {0}}, obs[SPH_MAX_BOXES], flu[SPH_MAX_BOXES];
   PetscInt i[3];
   PetscInt64 n0;
+  const PetscInt nb = sc->bodies ? sc->bodies->n : 0;
 
   PetscFunctionBeginUser;
   for (PetscInt b = 0; b < sc->nobstacle; b++) obs[b] = BoxLattice(sc, &sc->obstacle[6 * b]);
   for (PetscInt b = 0; b < sc->nfluid; b++) flu[b] = BoxLattice(sc, &sc->fluid[6 * b]);
-  /* tank walls */
-  if (sc->has_tank) {
+  /* tank walls: boundary particles exist for the fluid only (the DEM's walls are planes) */
+  if (sc->has_tank && sc->nfluid) {
     TankLattice(sc, &outer, &inner);
     for (i[2] = outer.lo[2]; i[2] <= inner.hi[2]; i[2]++)
       for (i[1] = outer.lo[1]; i[1] <= outer.hi[1]; i[1]++)
@@ -219,7 +243,7 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
   sc->nwall_particles = (PetscInt)em.id;
   /* obstacles: the outer `layers` lattice layers of each box */
   n0 = em.id;
-  for (PetscInt b = 0; b < sc->nobstacle; b++) {
+  for (PetscInt b = 0; b < (sc->nfluid ? sc->nobstacle : 0); b++) {
     const IBox *o = &obs[b];
     for (i[2] = o->lo[2]; i[2] <= o->hi[2]; i[2]++)
       for (i[1] = o->lo[1]; i[1] <= o->hi[1]; i[1]++)
@@ -243,10 +267,27 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
           PetscBool skip = IsTankWall(sc, &outer, &inner, i);
           for (PetscInt c = 0; c < sc->nobstacle && !skip; c++) if (InIBox(&obs[c], i)) skip = PETSC_TRUE;
           for (PetscInt c = 0; c < b && !skip; c++) if (InIBox(&flu[c], i)) skip = PETSC_TRUE;
+          if (!skip && nb) {
+            /* no water inside a body or closer than dp/2 to its surface (the lattice's own gap) */
+            PetscReal x[3];
+            for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
+            skip = SphBodiesExclude(sc->bodies, x, 0.5 * sc->dp * (1 - 1e-6));
+          }
           if (!skip) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FLUID));
         }
   }
   sc->nfluid_particles = (PetscInt)(em.id - n0);
+  /* surface particles of the bodies, where the bodies are now */
+  n0 = em.id;
+  for (PetscInt k = 0; k < nb; k++) {
+    const SphBodies *bs = sc->bodies;
+    for (PetscInt j = bs->xoff[k]; j < bs->xoff[k + 1]; j++) {
+      PetscReal x[3];
+      SphBodyToWorld(&bs->b[k], &bs->xb[3 * j], x);
+      PetscCall(EmitterPushPoint(&em, sc, fl, x, SPH_KIND_MOVING, k, &bs->xb[3 * j]));
+    }
+  }
+  sc->nbody_particles = (PetscInt)(em.id - n0);
   *e = em;
   PetscFunctionReturn(0);
 }
@@ -283,6 +324,12 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid 
   em.mode   = EMIT_FILL;
   PetscCall(Emit(sc, fl, &em));
   PetscCall(SphParticlesRestoreFields(ps, &em.f));
+  if (sc->bodies && sc->bodies->n) {
+    /* every surface particle carries its offset now; body velocities follow from the state */
+    PetscCall(SphParticlesGetFields(ps, &em.f));
+    PetscCall(SphBodiesPlaceParticles(sc->bodies, &em.f));
+    PetscCall(SphParticlesRestoreFields(ps, &em.f));
+  }
   PetscCheck(em.id > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");
   PetscCheck(em.id < PETSC_MAX_INT, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "%lld particles exceed this PETSc's 32-bit indices", (long long)em.id);
   PetscFunctionReturn(0);
@@ -291,7 +338,7 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid 
 PetscErrorCode SphSceneView(SphScene *sc, PetscViewer v)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall and %" PetscInt_FMT " obstacle particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n", (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles, sc->layers));
+  PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall, %" PetscInt_FMT " obstacle and %" PetscInt_FMT " body surface particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n", (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nbody_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles + sc->nbody_particles, sc->layers));
   if (sc->has_tank) PetscCall(PetscViewerASCIIPrintf(v, "  open-top tank: inner corner (%g, %g, %g) m, size %g x %g x %g m\n", (double)sc->tank_origin[0], (double)sc->tank_origin[1], (double)sc->tank_origin[2], (double)sc->tank_size[0], (double)sc->tank_size[1], (double)sc->tank_size[2]));
   PetscCall(PetscViewerASCIIPrintf(v, "  %" PetscInt_FMT " fluid block(s), deepest %g m; %" PetscInt_FMT " obstacle(s); gravity (%g, %g, %g) m/s^2\n", sc->nfluid, (double)sc->depth, sc->nobstacle, (double)sc->g[0], (double)sc->g[1], (double)sc->g[2]));
   PetscCall(PetscViewerASCIIPrintf(v, "  domain [%g, %g] x [%g, %g] x [%g, %g] m\n", (double)sc->domain_lo[0], (double)sc->domain_hi[0], (double)sc->domain_lo[1], (double)sc->domain_hi[1], (double)sc->domain_lo[2], (double)sc->domain_hi[2]));

@@ -8,17 +8,20 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   ts->max_steps = PETSC_MAX_INT;
   ts->cfl       = 0.2;
   ts->monitor   = 100;
+  ts->contact_steps = 50;
   PetscOptionsBegin(comm, NULL, "Time stepping options", NULL);
   PetscCall(PetscOptionsReal("-ts_max_time", "Simulated time to reach [s]", "SphTSSetFromOptions", ts->max_time, &ts->max_time, NULL));
   PetscCall(PetscOptionsInt("-ts_max_steps", "Largest number of steps [-]", "SphTSSetFromOptions", ts->max_steps, &ts->max_steps, NULL));
   PetscCall(PetscOptionsReal("-ts_dt", "Fixed time step [s] (default: adaptive, from -ts_cfl)", "SphTSSetFromOptions", ts->dt_fixed, &ts->dt_fixed, NULL));
   PetscCall(PetscOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
+  PetscCall(PetscOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphTSSetFromOptions", ts->contact_steps, &ts->contact_steps, NULL));
   PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
   PetscOptionsEnd();
   PetscCheck(ts->max_time > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_time must be positive [s], got %g", (double)ts->max_time);
   PetscCheck(ts->max_steps >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_steps must be >= 0, got %" PetscInt_FMT, ts->max_steps);
   PetscCheck(ts->dt_fixed >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt must be positive [s] (or left out for an adaptive step), got %g", (double)ts->dt_fixed);
   PetscCheck(ts->cfl > 0 && ts->cfl <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_cfl must be in (0, 1], got %g", (double)ts->cfl);
+  PetscCheck(ts->contact_steps >= 4, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_contact_steps must be >= 4 (a contact needs several steps to be resolved), got %g", (double)ts->contact_steps);
   PetscCheck(ts->monitor >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_monitor_interval must be >= 0, got %" PetscInt_FMT, ts->monitor);
   PetscFunctionReturn(0);
 }
@@ -39,17 +42,41 @@ static inline SphPairSet OwnedSet(const SphFields *f)
   return s;
 }
 
-/* Refresh the ghosts and run the pair sweep. */
-static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu)
+/* Refresh the ghosts, run the pair sweep (scenes with water), then the forces on the bodies at
+   tau after the start of the step. */
+static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu, PetscReal tau)
 {
   SphHalo   *h = &sim->halo;
   SphPairSet set[2];
 
   PetscFunctionBeginUser;
   PetscCall(SphHaloUpdate(h, f));
-  set[0] = OwnedSet(f);
-  set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
-  PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
+  if (sim->has_fluid) {
+    set[0] = OwnedSet(f);
+    set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
+    PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
+  }
+  if (sim->bodies.n) PetscCall(SphCouplingForces(&sim->coupling, &sim->bodies, f, h, sim->has_fluid ? sim->fluid.acc[0] : NULL, tau, sim->ts.dt));
+  PetscFunctionReturn(0);
+}
+
+/* Newton-Euler for every body (the same on every rank), then its surface particles follow. */
+static PetscErrorCode MoveBodies(SphSim *sim, SphFields *f, PetscReal dt, PetscBool predict)
+{
+  SphBodies *bs = &sim->bodies;
+
+  PetscFunctionBeginUser;
+  if (!bs->n) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_BodyMotion, 0, 0, 0, 0));
+  for (PetscInt k = 0; k < bs->n; k++) {
+    const SphBody *b = &bs->b[k];
+    if (predict) PetscCall(SphBodyPredict(&bs->b[k], dt, &bs->F[3 * k], &bs->T[3 * k]));
+    else PetscCall(SphBodyCorrect(&bs->b[k], dt, &bs->F[3 * k], &bs->T[3 * k]));
+    /* the state is replicated, so every rank stops here together */
+    PetscCheck(PetscIsNormalReal(b->x[0] + b->x[1] + b->x[2] + b->v[0] + b->v[1] + b->v[2] + b->w[0] + b->w[1] + b->w[2] + 1.0), sim->comm, PETSC_ERR_NOT_CONVERGED, "Body %" PetscInt_FMT " became non-finite at step %" PetscInt_FMT ", t = %g s (force %g %g %g N): reduce -ts_dt or raise -ts_contact_steps", k, sim->ts.step, (double)sim->ts.t, (double)bs->F[3 * k], (double)bs->F[3 * k + 1], (double)bs->F[3 * k + 2]);
+  }
+  PetscCall(SphBodiesPlaceParticles(bs, f));
+  PetscCall(PetscLogEventEnd(SPH_BodyMotion, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -67,6 +94,10 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
   const PetscReal  h = 0.5 * dt;
 
   PetscFunctionBeginUser;
+  if (!sim->has_fluid) {
+    PetscCall(MoveBodies(sim, f, dt, PETSC_TRUE));
+    PetscFunctionReturn(0);
+  }
   PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
   for (PetscInt i = 0; i < f->n; i++) {
     f->rhopre[i] = f->rho[i];
@@ -82,6 +113,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
     f->p[i] = SphFluidPressure(fl, f->rho[i]);
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
+  PetscCall(MoveBodies(sim, f, dt, PETSC_TRUE));
   PetscFunctionReturn(0);
 }
 
@@ -95,8 +127,14 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
   PetscInt         bad = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
   *badid = -1;
+  *amax  = 0;
+  *nbad  = 0;
+  if (!sim->has_fluid) {
+    PetscCall(MoveBodies(sim, f, dt, PETSC_FALSE));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
   for (PetscInt i = 0; i < f->n; i++) {
     const PetscReal e = -dr[i] / f->rho[i] * dt;
     f->rho[i] = f->rhopre[i] * (2.0 - e) / (2.0 + e);
@@ -120,6 +158,7 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
   *amax = PetscSqrtReal(a2max);
   *nbad = bad;
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
+  PetscCall(MoveBodies(sim, f, dt, PETSC_FALSE));
   PetscFunctionReturn(0);
 }
 
@@ -169,7 +208,12 @@ static PetscErrorCode Monitor(SphSim *sim, const SphFields *f)
   el = now - ts->wall0;
   if (ts->t > 0) left = el * (ts->max_time - ts->t) / ts->t;
   if (ts->max_steps < PETSC_MAX_INT && ts->step > 0) left = PetscMin(left, el * (ts->max_steps - ts->step) / ts->step);
-  PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  vmax %.3f m/s  rho [%.2f, %.2f]  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax, el, left));
+  if (sim->has_fluid) PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  vmax %.3f m/s  rho [%.2f, %.2f]  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax, el, left));
+  else PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  (no water)  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, el, left));
+  for (PetscInt k = 0; k < PetscMin(sim->bodies.n, 4); k++) {
+    const SphBody *b = &sim->bodies.b[k];
+    PetscCall(PetscPrintf(sim->comm, "    body %" PetscInt_FMT ": x (%.5f, %.5f, %.5f) m  v (%.4f, %.4f, %.4f) m/s  |F fluid| %.4g N  |F contact| %.4g N\n", k, (double)b->x[0], (double)b->x[1], (double)b->x[2], (double)b->v[0], (double)b->v[1], (double)b->v[2], (double)PetscSqrtReal(sim->bodies.Ff[3 * k] * sim->bodies.Ff[3 * k] + sim->bodies.Ff[3 * k + 1] * sim->bodies.Ff[3 * k + 1] + sim->bodies.Ff[3 * k + 2] * sim->bodies.Ff[3 * k + 2]), (double)PetscSqrtReal(sim->bodies.Fc[3 * k] * sim->bodies.Fc[3 * k] + sim->bodies.Fc[3 * k + 1] * sim->bodies.Fc[3 * k + 1] + sim->bodies.Fc[3 * k + 2] * sim->bodies.Fc[3 * k + 2])));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -202,16 +246,26 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
     PetscCall(SphParticlesGetFields(&sim->ps, &f));
     /* first evaluation, at t_n: also sets this step's dt */
-    PetscCall(Rates(sim, &f, PETSC_TRUE));
+    PetscCall(Rates(sim, &f, PETSC_TRUE, 0.0));
+    if (ts->step == 0) PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
     PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
-    amax = 0;
-    for (PetscInt i = 0; i < f.n; i++) {
-      if (f.kind[i] != SPH_KIND_FLUID) continue;
-      const PetscReal *a = &sim->fluid.acc[0][3 * i];
-      const PetscReal  ax = a[0] + sim->fluid.g[0], ay = a[1] + sim->fluid.g[1], az = a[2] + sim->fluid.g[2];
-      amax = PetscMax(amax, ax * ax + ay * ay + az * az);
+    amax  = 0;
+    dtloc = PETSC_MAX_REAL;
+    if (sim->has_fluid) {
+      for (PetscInt i = 0; i < f.n; i++) {
+        if (f.kind[i] != SPH_KIND_FLUID) continue;
+        const PetscReal *a = &sim->fluid.acc[0][3 * i];
+        const PetscReal  ax = a[0] + sim->fluid.g[0], ay = a[1] + sim->fluid.g[1], az = a[2] + sim->fluid.g[2];
+        amax = PetscMax(amax, ax * ax + ay * ay + az * az);
+      }
+      dtloc = SphFluidStableDt(&sim->fluid, PetscSqrtReal(amax), sim->fluid.mumax, ts->cfl);
     }
-    dtloc = SphFluidStableDt(&sim->fluid, PetscSqrtReal(amax), sim->fluid.mumax, ts->cfl);
+    /* the contact springs: the same on every rank (replicated bodies) */
+    if (sim->bodies.n) {
+      PetscReal dtc;
+      PetscCall(SphCouplingStableDt(&sim->coupling, &sim->bodies, ts->contact_steps, ts->dt_fixed > 0 ? ts->dt_fixed : dtloc, &dtc));
+      dtloc = PetscMin(dtloc, dtc);
+    }
     if (nbad) dtloc = -1; /* a broken state from the last step: every rank stops below */
     PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, sim->comm));
     PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
@@ -225,7 +279,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
       ts->dt = ts->dt_fixed;
       if (ts->dt > ts->dt_stable / ts->cfl) {
         PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (acoustic, force and viscous limits at CFL 1) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), ts->step);
+        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (acoustic, force and viscous limits at CFL 1, contact duration / %g) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), (double)(ts->contact_steps * ts->cfl), ts->step);
       }
       if (ts->dt > ts->dt_stable && !ts->warned_dt) {
         PetscCall(PetscPrintf(sim->comm, "Warning: -ts_dt %g s exceeds the CFL %g step %g s at step %" PetscInt_FMT "\n", (double)ts->dt, (double)ts->cfl, (double)ts->dt_stable, ts->step));
@@ -234,16 +288,19 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     } else ts->dt = dtglob;
     if (ts->t + ts->dt > ts->max_time) ts->dt = PetscMax(ts->max_time - ts->t, 1e-3 * ts->dt);
     PetscCall(Predictor(sim, &f, ts->dt));
-    PetscCall(Rates(sim, &f, PETSC_FALSE));
+    PetscCall(Rates(sim, &f, PETSC_FALSE, 0.5 * ts->dt));
     PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid));
+    if (sim->bodies.n) PetscCall(SphCouplingCommit(&sim->coupling));
     ts->t += ts->dt;
     ts->step++;
+    /* the totals written are those of the step's midpoint evaluation, with the state at its end */
+    PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_FALSE));
     ts->particle_steps += (PetscLogDouble)f.n;
     ts->pairs += sim->fluid.npairs; /* the two sweeps of a step have nearly the same pairs */
     if (ts->monitor && ts->step % ts->monitor == 0) PetscCall(Monitor(sim, &f));
     PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
     PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
-    if (due && !nbad) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
+    if (due && !nbad) { PetscCall(WriteOutput(sim)); PetscCall(SphBodyIOFlush(&sim->bodyio)); last_out = ts->t; }
   }
   {
     PetscLogDouble now, loc[2] = {ts->particle_steps, 2 * ts->pairs}, glob[2];
@@ -260,5 +317,6 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
   }
   if (last_out != ts->t) PetscCall(WriteOutput(sim));
+  PetscCall(SphBodyIOFlush(&sim->bodyio));
   PetscFunctionReturn(0);
 }

@@ -1,5 +1,5 @@
 /* Unit test of the equation of state and the hydrostatic start (include/sphdem/fluid.h, src/fluid.c),
-   1 rank. With SphFluidSetFromOptions + SphFluidSetUp(dp, H, g), defaults rho0 = 1000, gamma = 7:
+   1 rank. With SphFluidSetFromOptions + SphFluidSetUp(dp, H, g, PETSC_TRUE), defaults rho0 = 1000, gamma = 7:
    - c0 = c0_factor * 2 sqrt(g H) = 10 * 2 sqrt(g H) and B = c0^2 rho0 / gamma;
    - Tait (eq. 6): p(rho0) = 0 and p(rho) = B ((rho/rho0)^7 - 1) against pow() within 1e-12 relative;
    - hydrostatic (eq. 16): p(rho_h(d)) = rho0 g d within 1e-9 relative for d in (0, 0.5] m, and
@@ -18,7 +18,7 @@ static PetscErrorCode Check(const char *what, PetscReal c0_expect)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
   PetscCall(SphFluidSetFromOptions(&fl, PETSC_COMM_WORLD));
-  PetscCall(SphFluidSetUp(&fl, dp, H, g));
+  PetscCall(SphFluidSetUp(&fl, dp, H, g, PETSC_TRUE));
   c0 = c0_expect > 0 ? c0_expect : 10.0 * 2.0 * sqrt(9.81 * H);
   B  = c0 * c0 * fl.rho0 / fl.gamma;
   PetscCheck(PetscAbsReal(fl.c0 - c0) <= 1e-14 * c0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: c0 = %.15g m/s, expected %.15g (10 * 2 sqrt(g H), H = %g m, or -sph_c0) within 1e-14 relative", what, (double)fl.c0, (double)c0, (double)H);
@@ -62,7 +62,7 @@ static PetscErrorCode CheckNoSoundSpeed(void)
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
   PetscCall(SphFluidSetFromOptions(&fl, PETSC_COMM_WORLD));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
-  ierr = SphFluidSetUp(&fl, 0.01, 0.0, g);
+  ierr = SphFluidSetUp(&fl, 0.01, 0.0, g, PETSC_TRUE);
   PetscCall(PetscPopErrorHandler());
   PetscCheck(ierr, PETSC_COMM_SELF, PETSC_ERR_PLIB, "SphFluidSetUp derived a sound speed c0 = %g without depth or gravity", (double)fl.c0);
   PetscFunctionReturn(0);

@@ -118,7 +118,7 @@ int main(int argc, char **argv)
 
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
   PetscCall(SphFluidSetFromOptions(&fl, comm));
-  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
+  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
   PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));

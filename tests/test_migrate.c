@@ -251,13 +251,13 @@ int main(int argc, char **argv)
   }
 
   PetscCall(SphFluidSetFromOptions(&c.fl, c.comm));
-  PetscCall(SphFluidSetUp(&c.fl, dp, 0.3, g));
+  PetscCall(SphFluidSetUp(&c.fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(SphGridSetFromOptions(&c.grid));
   PetscCall(SphGridSetUp(&c.grid, c.comm, c.lo, c.hi, c.fl.kernel.support));
   PetscCall(SphPartitionSetFromOptions(&c.part));
   PetscCall(SphHaloCreate(c.comm, &c.halo));
   PetscCall(SphDomainCreate(&c.dom));
-  PetscCall(SphParticlesCreate(c.comm, &c.ps));
+  PetscCall(SphParticlesCreate(c.comm, PETSC_FALSE, &c.ps));
   PetscCall(PetscMalloc3(3 * c.N, &c.X, c.N, &c.alive, c.N, &c.owner));
 
   for (PetscInt64 i = 0; i < c.N; i++) {

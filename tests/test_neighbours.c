@@ -55,7 +55,7 @@ int main(int argc, char **argv)
   fl.alpha = 0;
   fl.eps   = 0;
   fl.dd    = SPH_DIFFUSION_NONE;
-  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g));
+  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
   PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));

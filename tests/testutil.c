@@ -79,7 +79,7 @@ PetscErrorCode TestSetUpModules(MPI_Comm comm, const SphFluid *fl, const PetscRe
   PetscCall(SphPartitionSetFromOptions(part));
   PetscCall(SphHaloCreate(comm, halo));
   PetscCall(SphDomainCreate(dom));
-  PetscCall(SphParticlesCreate(comm, ps));
+  PetscCall(SphParticlesCreate(comm, PETSC_FALSE, ps));
   PetscFunctionReturn(0);
 }
 

@@ -11,6 +11,9 @@
 #include <sphdem/scene.h>
 #include <sphdem/io.h>
 #include <sphdem/ts.h>
+#include <sphdem/bodies.h>
+#include <sphdem/coupling.h>
+#include <sphdem/bodyio.h>
 
 typedef struct _n_SphSim {
   MPI_Comm       comm;
@@ -24,6 +27,10 @@ typedef struct _n_SphSim {
   SphDomain      dom;
   SphIO          io;
   SphTS          ts;
+  SphBodies      bodies;
+  SphCoupling    coupling;
+  SphBodyIO      bodyio;
+  PetscBool      has_fluid; /* the scene holds water: the SPH sweep runs */
   PetscBool      help;
   PetscLogDouble rss0; /* resident memory before the particles (kB), this rank */
 } SphSim;

@@ -33,6 +33,7 @@ typedef struct {
   PetscReal        delta;  /* -sph_delta */
   PetscReal        g[3];   /* gravity, from the scene */
   /* derived */
+  PetscBool        active; /* the scene holds water */
   PetscReal        dp, h, B, eta2, gmag;
   SphKernel        kernel;
   /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
@@ -51,8 +52,9 @@ typedef struct {
 } SphFluid;
 
 PETSC_EXTERN PetscErrorCode SphFluidSetFromOptions(SphFluid *, MPI_Comm);
-/* dp: particle spacing, depth: the deepest water column (for the default sound speed), g: gravity. */
-PETSC_EXTERN PetscErrorCode SphFluidSetUp(SphFluid *, PetscReal dp, PetscReal depth, const PetscReal g[3]);
+/* dp: particle spacing, depth: the deepest water column (for the default sound speed), g: gravity;
+   active: the scene holds water (else only the kernel, which sizes the cells, is set up). */
+PETSC_EXTERN PetscErrorCode SphFluidSetUp(SphFluid *, PetscReal dp, PetscReal depth, const PetscReal g[3], PetscBool active);
 PETSC_EXTERN PetscErrorCode SphFluidView(SphFluid *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphFluidDestroy(SphFluid *);
 /* Make room for the rates of set s with n particles. */

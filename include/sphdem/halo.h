@@ -23,6 +23,7 @@ typedef struct {
   PetscReal   *rho, *p, *m;
   PetscInt    *kind, *cell;
   PetscInt64  *id;
+  PetscInt    *body;        /* body index (scenes with bodies only, else NULL) */
   PetscSF      sf;
   MPI_Datatype vec3;
   PetscInt    *sendbuf, *recvbuf; /* (index, cell) pairs */

@@ -30,5 +30,7 @@ PETSC_EXTERN PetscErrorCode SphIOWriteParticles(SphIO, PetscReal t, PetscInt ste
 /* Append one row to D/diagnostics.csv (rank 0 writes; values must already be global). */
 PETSC_EXTERN PetscErrorCode SphIOWriteDiagnostics(SphIO, const SphDiagnostics *);
 PETSC_EXTERN PetscErrorCode SphIOGetDirectory(SphIO, const char **);
+/* -out_none was given: nothing is written. */
+PETSC_EXTERN PetscErrorCode SphIOIsOff(SphIO, PetscBool *);
 PETSC_EXTERN PetscErrorCode SphIODestroy(SphIO *);
 #endif

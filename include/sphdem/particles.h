@@ -16,6 +16,9 @@ PETSC_EXTERN const char *const SphKindNames[];
 #define SPH_FIELD_KIND     "kind"     /* SphKind        */
 #define SPH_FIELD_VELPRE   "vel_pre"  /* [n][3] integrator: velocity at the start of the step */
 #define SPH_FIELD_RHOPRE   "rho_pre"  /* integrator: density at the start of the step */
+/* Scenes with rigid bodies only: */
+#define SPH_FIELD_BODY     "body"        /* body index of a surface particle, -1 for the others */
+#define SPH_FIELD_BODYOFF  "body_offset" /* [n][3] m: body-frame offset of a surface particle from the centre of mass */
 /* The global id is DMSwarm's own "DMSwarm_pid" field (PetscInt64), assigned by the scene; the owner
    rank is "DMSwarm_rank". */
 
@@ -31,6 +34,8 @@ typedef struct {
   PetscInt   *rank;
   PetscReal  *vpre;   /* [n][3] */
   PetscReal  *rhopre;
+  PetscInt   *body;   /* NULL in a scene without bodies */
+  PetscReal  *xb;     /* [n][3], NULL in a scene without bodies */
 } SphFields;
 
 typedef struct {
@@ -38,11 +43,13 @@ typedef struct {
   MPI_Comm    comm;
   PetscMPIInt rank, size;
   PetscBool   fields_out; /* a SphFields bundle is checked out */
+  PetscBool   with_bodies; /* the body and body_offset fields exist */
   unsigned char *perm_buf; /* one bit per particle for the in-place reorder */
   size_t      perm_buf_size;
 } SphParticles;
 
-PETSC_EXTERN PetscErrorCode SphParticlesCreate(MPI_Comm, SphParticles *);
+/* with_bodies: also register the surface-particle fields (body, body_offset). */
+PETSC_EXTERN PetscErrorCode SphParticlesCreate(MPI_Comm, PetscBool with_bodies, SphParticles *);
 PETSC_EXTERN PetscErrorCode SphParticlesDestroy(SphParticles *);
 PETSC_EXTERN PetscErrorCode SphParticlesGetLocalSize(SphParticles *, PetscInt *);
 PETSC_EXTERN PetscErrorCode SphParticlesGetGlobalSize(SphParticles *, PetscInt *);

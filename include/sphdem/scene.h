@@ -6,6 +6,7 @@
 #include <sphdem/particles.h>
 #include <sphdem/fluid.h>
 #include <sphdem/grid.h>
+#include <sphdem/bodies.h>
 
 #define SPH_MAX_BOXES 64
 
@@ -22,7 +23,8 @@ typedef struct {
   PetscReal domain_lo[3], domain_hi[3];
   PetscReal anchor[3];
   PetscReal depth;              /* deepest fluid block [m] */
-  PetscInt  nfluid_particles, nwall_particles, nobstacle_particles; /* global */
+  PetscInt  nfluid_particles, nwall_particles, nobstacle_particles, nbody_particles; /* global */
+  const SphBodies *bodies;      /* the rigid bodies (set by the application; NULL or n = 0: none) */
 } SphScene;
 
 PETSC_EXTERN PetscErrorCode SphSceneSetFromOptions(SphScene *, MPI_Comm);

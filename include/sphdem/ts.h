@@ -13,6 +13,7 @@ typedef struct {
   PetscReal dt_fixed;       /* -ts_dt [s], 0: adaptive */
   PetscReal cfl;            /* -ts_cfl */
   PetscInt  monitor;        /* -ts_monitor_interval [steps] (0: none) */
+  PetscReal contact_steps;  /* -ts_contact_steps: steps per contact duration */
   /* state */
   PetscReal t, dt, dt_stable;
   PetscInt  step;

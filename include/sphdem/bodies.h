@@ -1,0 +1,59 @@
+#ifndef SPHDEM_BODIES_H
+#define SPHDEM_BODIES_H
+/* The scene's rigid bodies (paper section 2.2): their options, their surface particles, and the
+   force totals of the last evaluation. Body states are replicated: every rank holds every body and
+   advances it identically from the same totals (one reduction per force evaluation, coupling.h).
+
+   Surface particles sit on the true surface at spacing -body_particle_spacing (default dp/2, the
+   paper's), in the particle store with kind SPH_KIND_MOVING, their body index and their body-frame
+   offset, so that x = X + R(q) xb and v = V + w x (x - X) come from the body state alone. They act
+   as dynamic boundary particles for the fluid (density by continuity, never below rho0) and as the
+   surface spheres of the multisphere DEM. */
+#include <sphdem/body.h>
+#include <sphdem/particles.h>
+
+typedef struct {
+  PetscInt   n;            /* -body_count */
+  SphBody   *b;            /* [n] */
+  PetscReal  spacing;      /* surface particle spacing [m] */
+  PetscReal  out_interval; /* -body_out_interval [s]; 0: every step */
+  PetscReal  mass_factor;  /* -body_particle_mass: surface particle mass over rho0 dp^3 */
+  PetscReal *rbound;       /* [n] largest distance of a surface particle from the centre of mass [m] */
+  PetscReal *ext;          /* [3n] half extents of the surface particles along the body axes [m] */
+  PetscInt  *nsurf;        /* [n] surface particles */
+  PetscInt   nsurf_total;
+  PetscReal *xb;           /* [nsurf_total][3] body-frame offsets (set-up only; freed after generation) */
+  PetscInt  *xoff;         /* [n + 1] first offset of each body in xb */
+  /* totals over ranks of the last force evaluation, world frame, torques about the centre of mass */
+  PetscReal *Ff, *Tf;      /* [3n] fluid force and torque (eq. 10) */
+  PetscReal *Fc, *Tc;      /* [3n] contact force and torque (eq. 11) */
+  PetscReal *F, *T;        /* [3n] their sums: what SphBodyPredict / SphBodyCorrect are given */
+} SphBodies;
+
+/* -body_count N, then every body from options -body0_*, -body1_*, ... (body.h), -body_out_interval,
+   -body_particle_spacing. Collective (STL files are read on rank 0 and broadcast). */
+PETSC_EXTERN PetscErrorCode SphBodiesSetFromOptions(SphBodies *, MPI_Comm);
+/* dp: the fluid spacing (default surface spacing dp/2); g: gravity. Samples every surface. */
+PETSC_EXTERN PetscErrorCode SphBodiesSetUp(SphBodies *, PetscReal dp, const PetscReal g[3], MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphBodiesView(const SphBodies *, PetscViewer);
+PETSC_EXTERN PetscErrorCode SphBodiesDestroy(SphBodies *);
+/* Free the set-up offsets once the particles carry them. */
+PETSC_EXTERN PetscErrorCode SphBodiesFreeSamples(SphBodies *);
+/* Signed distance from world point x to the surface of body b (negative inside) [m]. */
+PETSC_EXTERN PetscReal SphBodySignedDistance(const SphBody *, const PetscReal x[3]);
+/* Does world point x lie within `margin` of any body or inside one? (fluid generation) */
+PETSC_EXTERN PetscBool SphBodiesExclude(const SphBodies *, const PetscReal x[3], PetscReal margin);
+/* A lower bound on the gap between body k and the plane through point p0 with unit normal n (the
+   body on the side n points away from): from its box of half extents along the body axes. */
+static inline PetscReal SphBodiesPlaneGap(const SphBodies *bs, PetscInt k, const PetscReal p0[3], const PetscReal n[3])
+{
+  const SphBody  *b = &bs->b[k];
+  const PetscReal *R = b->R, *e = &bs->ext[3 * k];
+  PetscReal        support = 0, dist = 0;
+  for (int d = 0; d < 3; d++) support += PetscAbsReal(R[d] * n[0] + R[3 + d] * n[1] + R[6 + d] * n[2]) * e[d]; /* column d of R is body axis d */
+  for (int d = 0; d < 3; d++) dist += (p0[d] - b->x[d]) * n[d];
+  return dist - support;
+}
+/* Put every owned surface particle where its body is: x = X + R xb, v = V + w x (x - X). */
+PETSC_EXTERN PetscErrorCode SphBodiesPlaceParticles(const SphBodies *, SphFields *);
+#endif

@@ -1,0 +1,31 @@
+#ifndef SPHDEM_BODYIO_H
+#define SPHDEM_BODYIO_H
+/* Body trajectories and forces as a time series: D/bodies.csv, one row per body and output time,
+   columns t,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,fx,fy,fz,mx,my,mz,cfx,cfy,cfz (SI: centre of
+   mass, orientation quaternion, velocity, angular velocity, fluid force and torque about the centre
+   of mass, contact force), and the same table in D/bodies.h5 (/bodies [rows][24], its column names
+   in the attribute "columns"). Rank 0 writes; body states are replicated, so nothing is gathered. */
+#include <sphdem/bodies.h>
+
+#define SPH_BODYIO_NCOL 24
+
+typedef struct {
+  MPI_Comm    comm;
+  PetscMPIInt rank;
+  PetscBool   active;    /* bodies exist and output is on */
+  char        dir[PETSC_MAX_PATH_LEN];
+  void       *csv;       /* FILE*, rank 0 */
+  PetscReal   interval, next;
+  PetscInt    nrows, cap;
+  double     *rows;      /* [nrows][SPH_BODYIO_NCOL], rank 0, for bodies.h5 */
+  PetscBool   failed;    /* a CSV write failed on rank 0 (reported at the next flush) */
+} SphBodyIO;
+
+/* dir: the output directory (already created); interval: -body_out_interval (0: every step). */
+PETSC_EXTERN PetscErrorCode SphBodyIOSetUp(SphBodyIO *, MPI_Comm, const char dir[], PetscReal interval, PetscBool active);
+/* Append the rows of time t when due (or when force is true). */
+PETSC_EXTERN PetscErrorCode SphBodyIOWrite(SphBodyIO *, PetscReal t, const SphBodies *, PetscBool force);
+/* Rewrite bodies.h5 from every row so far and report a failed write on every rank. Collective. */
+PETSC_EXTERN PetscErrorCode SphBodyIOFlush(SphBodyIO *);
+PETSC_EXTERN PetscErrorCode SphBodyIODestroy(SphBodyIO *);
+#endif

@@ -1,0 +1,52 @@
+#ifndef SPHDEM_COUPLING_H
+#define SPHDEM_COUPLING_H
+/* The forces on the rigid bodies at one evaluation: the fluid's force and torque on each body by
+   Newton's third law (paper eq. 10: the pressure and viscous rates of the sweep on the body's
+   surface particles), and the multisphere contact (eqs. 11-15, contact.h) with the walls and between
+   bodies. Each rank sums over its own surface particles; ONE MPI_Allreduce of a packed buffer (the
+   [bodies x 6] fluid totals and the contact patch sums, added, and the patch depths, maxed, by one
+   user-defined operation) gives every rank the same totals, from which every rank evaluates the
+   same contact law and advances every body identically. */
+#include <sphdem/bodies.h>
+#include <sphdem/contact.h>
+#include <sphdem/halo.h>
+#include <sphdem/scene.h>
+
+typedef struct {
+  MPI_Comm    comm;
+  MPI_Op      op;          /* sum over the first part of the buffer, max over the rest */
+  SphContact  contact;     /* law, materials and the patch history */
+  SphWalls    walls;       /* tank faces and obstacles as exact surfaces */
+  PetscReal   reach;       /* contact distance between two surface spheres [m] */
+  /* candidate patches of this evaluation (the same on every rank: from the replicated states) */
+  PetscInt    npatch, patchcap;
+  PetscInt   *pa, *pb;     /* partners: body a < b, or b = nbodies + wall */
+  PetscInt64 *pkey;        /* SphPatchKey(a, b); the body pairs ascending */
+  PetscInt    nwall_patch; /* the first nwall_patch patches are (body, wall), body by body */
+  PetscInt   *bodywall;    /* [nbodies + 1] body k's wall patches are [bodywall[k], bodywall[k+1]) */
+  PetscBool  *bb;          /* [nbodies] the body has a body-body candidate */
+  /* the reduction buffer: [1 + 6 nb + 7 npatch] summed, [npatch] maxed */
+  PetscReal  *buf, *rbuf;
+  PetscInt    bufcap;
+  /* scratch of the sphere-pair search */
+  PetscInt64 *skey;
+  PetscInt   *sidx, scap;
+  void       *sbuf;        /* (key, index) records for the sort */
+  /* statistics */
+  PetscInt    nsearch;     /* evaluations that ran a contact search */
+} SphCoupling;
+
+PETSC_EXTERN PetscErrorCode SphCouplingSetFromOptions(SphCoupling *, MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphCouplingSetUp(SphCoupling *, const SphBodies *, const SphScene *);
+PETSC_EXTERN PetscErrorCode SphCouplingDestroy(SphCoupling *);
+/* Totals of one evaluation into bs->Ff, Tf, Fc, Tc, F, T. f: owned fields (positions and velocities
+   of the surface particles placed for this evaluation); h: ghosts (refreshed); acc: the sweep's
+   acceleration of the owned particles (without gravity), NULL without fluid; tau: time since the
+   start of the step (tangential springs), dt: the step. Collective. */
+PETSC_EXTERN PetscErrorCode SphCouplingForces(SphCoupling *, SphBodies *, const SphFields *f, const SphHalo *h, const PetscReal *acc, PetscReal tau, PetscReal dt);
+/* End of a step: keep the tangential springs of the step's last evaluation. */
+PETSC_EXTERN PetscErrorCode SphCouplingCommit(SphCoupling *);
+/* Largest accurate step of the contact springs [s]: (contact time pi sqrt(m* / kn)) / steps, over the
+   pairs that may touch within two steps of dt_other (the other limits; PETSC_MAX_REAL if none). */
+PETSC_EXTERN PetscErrorCode SphCouplingStableDt(const SphCoupling *, const SphBodies *, PetscReal steps, PetscReal dt_other, PetscReal *dt);
+#endif

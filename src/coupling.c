@@ -1,0 +1,376 @@
+#include <sphdem/coupling.h>
+#include <sphdem/log.h>
+#include <stdlib.h>
+
+/* The packed buffer: buf[0] holds the length of the summed part (the same on every rank), so the
+   operation needs no global state; entries [1, nsum) are added, [nsum, len) take the maximum. */
+static void MPIAPI SumThenMax(void *in, void *inout, int *len, MPI_Datatype *type)
+{
+  const PetscReal *a = (const PetscReal *)in;
+  PetscReal       *b = (PetscReal *)inout;
+  const int        nsum = (int)b[0];
+  (void)type;
+  for (int i = 1; i < nsum; i++) b[i] += a[i];
+  for (int i = nsum; i < *len; i++) b[i] = PetscMax(a[i], b[i]);
+}
+
+PetscErrorCode SphCouplingSetFromOptions(SphCoupling *c, MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(c, sizeof(*c)));
+  c->comm = comm;
+  c->op   = MPI_OP_NULL;
+  PetscCall(SphContactSetFromOptions(&c->contact, comm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphCouplingSetUp(SphCoupling *c, const SphBodies *bs, const SphScene *sc)
+{
+  PetscReal lo[3], hi[3];
+
+  PetscFunctionBeginUser;
+  if (!bs->n) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Op_create(SumThenMax, 1, &c->op));
+  for (int d = 0; d < 3; d++) {
+    lo[d] = sc->tank_origin[d];
+    hi[d] = sc->tank_origin[d] + sc->tank_size[d];
+  }
+  PetscCall(SphContactSetUp(&c->contact, bs->n, bs->b));
+  PetscCall(SphWallsSetUp(&c->walls, sc->has_tank, lo, hi, sc->nobstacle, sc->obstacle));
+  /* two surface spheres touch at one spacing (their diameter, paper section 2.2) */
+  c->reach = bs->spacing;
+  PetscCall(PetscCalloc2(bs->n + 1, &c->bodywall, bs->n, &c->bb));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphCouplingDestroy(SphCoupling *c)
+{
+  PetscFunctionBeginUser;
+  if (c->op != MPI_OP_NULL && c->op) PetscCallMPI(MPI_Op_free(&c->op));
+  PetscCall(SphContactDestroy(&c->contact));
+  PetscCall(SphWallsDestroy(&c->walls));
+  PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
+  PetscCall(PetscFree2(c->bodywall, c->bb));
+  PetscCall(PetscFree2(c->buf, c->rbuf));
+  PetscCall(PetscFree2(c->skey, c->sidx));
+  PetscCall(PetscFree(c->sbuf));
+  PetscFunctionReturn(0);
+}
+
+/* Can body a come within `margin` of wall w? Tank faces from the body's oriented box, obstacles
+   from its bounding sphere. */
+static PetscBool WallInReach(const SphCoupling *c, const SphBodies *bs, PetscInt a, PetscInt w, PetscReal margin)
+{
+  const SphWalls *W = &c->walls;
+  if (w < SPH_WALL_TANK_FACES) {
+    PetscReal dist, n[3], p0[3];
+    if (!SphWallDistance(W, w, bs->b[a].x, &dist, n)) return PETSC_FALSE;
+    for (int d = 0; d < 3; d++) p0[d] = bs->b[a].x[d] + dist * n[d]; /* the centre's foot on the face */
+    return (PetscBool)(SphBodiesPlaneGap(bs, a, p0, n) < margin);
+  }
+  return SphWallsTouch(W, w, bs->b[a].x, bs->rbound[a] + margin);
+}
+
+/* The contact springs limit the step only where a contact can start within the next two steps of
+   dt_other (the other limits): a floating or falling body far from walls and bodies keeps the
+   fluid's step. */
+PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, PetscReal steps, PetscReal dt_other, PetscReal *dt)
+{
+  const PetscInt  nb = bs->n;
+  const PetscReal look = 2.0 * (dt_other < PETSC_MAX_REAL ? dt_other : 0.0);
+  PetscReal       om2 = 0, kn, mu, zeta, ms;
+
+  PetscFunctionBeginUser;
+  for (PetscInt a = 0; a < nb; a++) {
+    const SphBody  *A  = &bs->b[a];
+    const PetscReal va = PetscSqrtReal(A->v[0] * A->v[0] + A->v[1] * A->v[1] + A->v[2] * A->v[2]) + PetscSqrtReal(A->w[0] * A->w[0] + A->w[1] * A->w[1] + A->w[2] * A->w[2]) * bs->rbound[a];
+    for (PetscInt w = 0; w < c->walls.nwalls; w++)
+      if (WallInReach(c, bs, a, w, c->reach + va * look)) {
+        SphContactPairMaterial(&c->contact, bs->b, a, nb + w, &kn, &mu, &zeta, &ms);
+        if (ms < PETSC_MAX_REAL) om2 = PetscMax(om2, kn / ms);
+      }
+    for (PetscInt b = a + 1; b < nb; b++) {
+      const SphBody  *B  = &bs->b[b];
+      const PetscReal vb = PetscSqrtReal(B->v[0] * B->v[0] + B->v[1] * B->v[1] + B->v[2] * B->v[2]) + PetscSqrtReal(B->w[0] * B->w[0] + B->w[1] * B->w[1] + B->w[2] * B->w[2]) * bs->rbound[b];
+      const PetscReal R = bs->rbound[a] + bs->rbound[b] + c->reach + (va + vb) * look;
+      const PetscReal dx = A->x[0] - B->x[0], dy = A->x[1] - B->x[1], dz = A->x[2] - B->x[2];
+      if (dx * dx + dy * dy + dz * dz > R * R) continue;
+      SphContactPairMaterial(&c->contact, bs->b, a, b, &kn, &mu, &zeta, &ms);
+      if (ms < PETSC_MAX_REAL) om2 = PetscMax(om2, kn / ms);
+    }
+  }
+  *dt = om2 > 0 ? PETSC_PI / PetscSqrtReal(om2) / steps : PETSC_MAX_REAL;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphCouplingCommit(SphCoupling *c)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SphContactCommit(&c->contact));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PatchReserve(SphCoupling *c, PetscInt n)
+{
+  PetscFunctionBeginUser;
+  if (n <= c->patchcap) PetscFunctionReturn(0);
+  PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
+  c->patchcap = 2 * n + 16;
+  PetscCall(PetscMalloc3(c->patchcap, &c->pa, c->patchcap, &c->pb, c->patchcap, &c->pkey));
+  PetscFunctionReturn(0);
+}
+
+/* Broad phase from the replicated states: body pairs whose bounding spheres come within one
+   contact reach, and (body, wall) pairs the body can touch. Every rank finds the same list in the
+   same order, so the patch sums line up in the reduction. */
+static PetscErrorCode FindCandidates(SphCoupling *c, const SphBodies *bs)
+{
+  const PetscInt  nb = bs->n, nw = c->walls.nwalls;
+  const PetscReal reach = c->reach;
+  PetscInt        n = 0, nwc = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt a = 0; a < nb; a++) c->bb[a] = PETSC_FALSE;
+  /* walls first (one per body and wall in reach), then body pairs; keys ascending within each */
+  c->bodywall[0] = 0;
+  for (PetscInt a = 0; a < nb; a++) {
+    for (PetscInt w = 0; w < nw; w++)
+      /* surface points touch a wall at their true position (offset 0, contact.h) */
+      if (WallInReach(c, bs, a, w, 0.0)) {
+        PetscCall(PatchReserve(c, n + 1));
+        c->pa[n] = a; c->pb[n] = nb + w; c->pkey[n] = SphPatchKey(a, nb + w); n++;
+        nwc++;
+      }
+    c->bodywall[a + 1] = nwc;
+  }
+  c->nwall_patch = nwc; /* the wall patches come first, body by body */
+  for (PetscInt a = 0; a < nb; a++)
+    for (PetscInt b = a + 1; b < nb; b++) {
+      const PetscReal *xa = bs->b[a].x, *xb = bs->b[b].x, R = bs->rbound[a] + bs->rbound[b] + reach;
+      const PetscReal  dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
+      if (dx * dx + dy * dy + dz * dz > R * R) continue;
+      PetscCall(PatchReserve(c, n + 1));
+      c->pa[n] = a; c->pb[n] = b; c->pkey[n] = SphPatchKey(a, b); n++;
+      c->bb[a] = c->bb[b] = PETSC_TRUE;
+    }
+  c->npatch = n;
+  PetscFunctionReturn(0);
+}
+
+/* The body-pair patch of (a, b), a < b, by binary search over the body-pair keys. */
+static inline PetscInt FindPairPatch(const SphCoupling *c, PetscInt64 key)
+{
+  PetscInt lo = c->nwall_patch, hi = c->npatch - 1;
+  while (lo <= hi) {
+    const PetscInt mid = (lo + hi) / 2;
+    if (c->pkey[mid] == key) return mid;
+    if (c->pkey[mid] < key) lo = mid + 1;
+    else hi = mid - 1;
+  }
+  return -1;
+}
+
+static inline void AddToPatch(PetscReal *sum, PetscReal *mx, PetscReal d, const PetscReal n[3], const PetscReal x[3])
+{
+  sum[0] += d;
+  for (int k = 0; k < 3; k++) { sum[1 + k] += d * n[k]; sum[4 + k] += d * x[k]; }
+  if (d > *mx) *mx = d;
+}
+
+#define SPH_PATCH_NSUM 7 /* w, w n, w x */
+
+/* Fine hash of the surface particles (owned and ghost) of bodies with a body-pair candidate: key
+   of the cell of size `reach`, sorted, so a neighbour cell is a binary search away. */
+static inline PetscInt64 FineKey(const PetscReal x[3], PetscReal inv)
+{
+  const PetscInt64 B = 1 << 20, ix = (PetscInt64)PetscFloorReal(x[0] * inv) + B / 2, iy = (PetscInt64)PetscFloorReal(x[1] * inv) + B / 2, iz = (PetscInt64)PetscFloorReal(x[2] * inv) + B / 2;
+  return (iz * B + iy) * B + ix;
+}
+
+static PetscInt LowerBound(const PetscInt64 *k, PetscInt n, PetscInt64 key)
+{
+  PetscInt lo = 0, hi = n;
+  while (lo < hi) {
+    const PetscInt mid = (lo + hi) / 2;
+    if (k[mid] < key) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+typedef struct {
+  PetscInt64 key;
+  PetscInt   idx;
+} KeyIdx;
+
+static int CompareKeyIdx(const void *pa, const void *pb)
+{
+  const KeyIdx *a = (const KeyIdx *)pa, *b = (const KeyIdx *)pb;
+  if (a->key != b->key) return a->key < b->key ? -1 : 1;
+  return a->idx < b->idx ? -1 : (a->idx > b->idx); /* a total order: the same result everywhere */
+}
+
+static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, const SphHalo *h, PetscReal *sum, PetscReal *mx)
+{
+  const PetscReal inv = 1.0 / c->reach, r2max = c->reach * c->reach;
+  const PetscInt  ntot = f->n + h->ng;
+  PetscInt        m = 0;
+
+  PetscFunctionBeginUser;
+  if (ntot > c->scap) {
+    PetscCall(PetscFree2(c->skey, c->sidx));
+    PetscCall(PetscFree(c->sbuf));
+    c->scap = ntot + ntot / 4 + 64;
+    PetscCall(PetscMalloc2(c->scap, &c->skey, c->scap, &c->sidx));
+    PetscCall(PetscMalloc(sizeof(KeyIdx) * (size_t)c->scap, &c->sbuf));
+  }
+  /* entries: index i < f->n owned, else ghost i - f->n */
+  for (PetscInt i = 0; i < f->n; i++)
+    if (f->body[i] >= 0 && c->bb[f->body[i]]) { c->skey[m] = FineKey(&f->x[3 * i], inv); c->sidx[m] = i; m++; }
+  for (PetscInt i = 0; i < h->ng; i++)
+    if (h->kind[i] == SPH_KIND_MOVING && h->body[i] >= 0 && c->bb[h->body[i]]) { c->skey[m] = FineKey(&h->x[3 * i], inv); c->sidx[m] = f->n + i; m++; }
+  {
+    KeyIdx *ki = (KeyIdx *)c->sbuf;
+    for (PetscInt e = 0; e < m; e++) { ki[e].key = c->skey[e]; ki[e].idx = c->sidx[e]; }
+    qsort(ki, (size_t)m, sizeof(KeyIdx), CompareKeyIdx);
+    for (PetscInt e = 0; e < m; e++) { c->skey[e] = ki[e].key; c->sidx[e] = ki[e].idx; }
+  }
+  for (PetscInt e = 0; e < m; e++) {
+    const PetscInt i = c->sidx[e];
+    if (i >= f->n) continue; /* pairs are found from their owned sphere of the lower body */
+    const PetscInt   bi = f->body[i];
+    const PetscReal *xi = &f->x[3 * i];
+    const PetscInt64 B = 1 << 20, k0 = c->skey[e];
+    for (int dz = -1; dz <= 1; dz++)
+      for (int dy = -1; dy <= 1; dy++) {
+        /* the three cells along x of this row are consecutive keys */
+        const PetscInt64 kl = k0 + ((PetscInt64)dz * B + dy) * B - 1;
+        for (PetscInt q = LowerBound(c->skey, m, kl); q < m && c->skey[q] <= kl + 2; q++) {
+          const PetscInt   j  = c->sidx[q];
+          const PetscInt   bj = j < f->n ? f->body[j] : h->body[j - f->n];
+          if (bj <= bi) continue; /* the same body, or the pair is counted from bj's side */
+          const PetscReal *xj = j < f->n ? &f->x[3 * j] : &h->x[3 * (j - f->n)];
+          const PetscReal  r[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]}, r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+          if (r2 >= r2max || r2 == 0) continue;
+          const PetscInt p = FindPairPatch(c, SphPatchKey(bi, bj));
+          if (p < 0) continue; /* cannot happen: the bounding spheres overlap */
+          const PetscReal rr = PetscSqrtReal(r2), d = c->reach - rr;
+          const PetscReal n[3] = {r[0] / rr, r[1] / rr, r[2] / rr}, xc[3] = {0.5 * (xi[0] + xj[0]), 0.5 * (xi[1] + xj[1]), 0.5 * (xi[2] + xj[2])};
+          AddToPatch(sum + SPH_PATCH_NSUM * p, mx + p, d, n, xc);
+        }
+      }
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, PetscReal *sum, PetscReal *mx)
+{
+  const PetscInt nb = bs->n;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < f->n; i++) {
+    const PetscInt k = f->body[i];
+    if (k < 0 || c->bodywall[k] == c->bodywall[k + 1]) continue;
+    for (PetscInt e = c->bodywall[k]; e < c->bodywall[k + 1]; e++) {
+      const PetscInt   p = e, w = c->pb[p] - nb;
+      const PetscReal *x = &f->x[3 * i];
+      PetscReal        dist, n[3];
+      if (!SphWallDistance(&c->walls, w, x, &dist, n) || dist >= 0) continue;
+      {
+        /* the overlap of a true surface point is its depth in the wall; the point of the pair is
+           halfway between it and the wall surface */
+        const PetscReal xc[3] = {x[0] + 0.5 * dist * n[0], x[1] + 0.5 * dist * n[1], x[2] + 0.5 * dist * n[2]};
+        AddToPatch(sum + SPH_PATCH_NSUM * p, mx + p, -dist, n, xc);
+      }
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+static inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c[3])
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields *f, const SphHalo *h, const PetscReal *acc, PetscReal tau, PetscReal dt)
+{
+  const PetscInt nb = bs->n;
+  PetscInt       nsum, len;
+  PetscReal     *ff, *sum, *mx;
+
+  PetscFunctionBeginUser;
+  PetscCall(FindCandidates(c, bs));
+  nsum = 1 + 6 * nb + SPH_PATCH_NSUM * c->npatch;
+  len  = nsum + c->npatch;
+  if (len > c->bufcap) {
+    PetscCall(PetscFree2(c->buf, c->rbuf));
+    c->bufcap = 2 * len;
+    PetscCall(PetscMalloc2(c->bufcap, &c->buf, c->bufcap, &c->rbuf));
+  }
+  PetscCall(PetscArrayzero(c->buf, len));
+  c->buf[0] = (PetscReal)nsum;
+  ff  = c->buf + 1;
+  sum = ff + 6 * nb;
+  mx  = sum + SPH_PATCH_NSUM * c->npatch;
+
+  /* eq. 10: the force of the fluid on surface particle i is m_i times its rate from the sweep */
+  if (acc) {
+    PetscCall(PetscLogEventBegin(SPH_BodyFluidForce, 0, 0, 0, 0));
+    for (PetscInt i = 0; i < f->n; i++) {
+      const PetscInt k = f->body[i];
+      if (k < 0) continue;
+      const PetscReal  Fi[3] = {f->m[i] * acc[3 * i], f->m[i] * acc[3 * i + 1], f->m[i] * acc[3 * i + 2]};
+      const PetscReal *X = bs->b[k].x, r[3] = {f->x[3 * i] - X[0], f->x[3 * i + 1] - X[1], f->x[3 * i + 2] - X[2]};
+      PetscReal        Ti[3];
+      Cross(r, Fi, Ti);
+      for (int d = 0; d < 3; d++) { ff[6 * k + d] += Fi[d]; ff[6 * k + 3 + d] += Ti[d]; }
+    }
+    PetscCall(PetscLogEventEnd(SPH_BodyFluidForce, 0, 0, 0, 0));
+  }
+  /* contact: only what the broad phase left (no wall or body in reach: no search at all) */
+  if (c->npatch) {
+    PetscCall(PetscLogEventBegin(SPH_ContactSearch, 0, 0, 0, 0));
+    if (c->nwall_patch) PetscCall(WallSearch(c, bs, f, sum, mx));
+    if (c->npatch > c->nwall_patch) PetscCall(BodyPairSearch(c, bs, f, h, sum, mx));
+    c->nsearch++;
+    PetscCall(PetscLogEventEnd(SPH_ContactSearch, 0, 0, 0, 0));
+  }
+  PetscCall(PetscLogEventBegin(SPH_BodyReduce, 0, 0, 0, 0));
+  PetscCallMPI(MPI_Allreduce(c->buf, c->rbuf, (PetscMPIInt)len, MPIU_REAL, c->op, c->comm));
+  PetscCall(PetscLogEventEnd(SPH_BodyReduce, 0, 0, 0, 0));
+  ff  = c->rbuf + 1;
+  sum = ff + 6 * nb;
+  mx  = sum + SPH_PATCH_NSUM * c->npatch;
+  for (PetscInt k = 0; k < nb; k++)
+    for (int d = 0; d < 3; d++) {
+      bs->Ff[3 * k + d] = ff[6 * k + d];
+      bs->Tf[3 * k + d] = ff[6 * k + 3 + d];
+      bs->Fc[3 * k + d] = bs->Tc[3 * k + d] = 0;
+    }
+  /* eqs. 11-15, once per patch, from the same totals on every rank */
+  PetscCall(SphContactHistoryBeginEvaluation(&c->contact.hist));
+  for (PetscInt p = 0; p < c->npatch; p++) {
+    SphPatchSums    S;
+    SphContactForce cf;
+    const PetscInt  a = c->pa[p], b = c->pb[p];
+    PetscReal       xi[3], TA[3], TB[3];
+    S.w = sum[SPH_PATCH_NSUM * p];
+    if (!(S.w > 0)) continue; /* no sphere pair in contact: the patch's history goes at commit */
+    for (int d = 0; d < 3; d++) { S.wn[d] = sum[SPH_PATCH_NSUM * p + 1 + d]; S.wx[d] = sum[SPH_PATCH_NSUM * p + 4 + d]; }
+    S.dmax = mx[p];
+    SphContactHistoryGet(&c->contact.hist, c->pkey[p], xi);
+    PetscCall(SphContactPatchForce(&c->contact, bs->b, a, b, &S, xi, tau, dt, &cf));
+    PetscCall(SphContactHistorySet(&c->contact.hist, c->pkey[p], cf.xi_next));
+    SphContactForceTorques(&cf, &bs->b[a], b < nb ? &bs->b[b] : NULL, TA, TB);
+    for (int d = 0; d < 3; d++) { bs->Fc[3 * a + d] += cf.F[d]; bs->Tc[3 * a + d] += TA[d]; }
+    if (b < nb) for (int d = 0; d < 3; d++) { bs->Fc[3 * b + d] -= cf.F[d]; bs->Tc[3 * b + d] += TB[d]; }
+    c->contact.npatch++;
+  }
+  for (PetscInt k = 0; k < 3 * nb; k++) {
+    bs->F[k] = bs->Ff[k] + bs->Fc[k];
+    bs->T[k] = bs->Tf[k] + bs->Tc[k];
+  }
+  PetscFunctionReturn(0);
+}
