@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""Checks of the rigid-body scenes (tests/scene_bodies.cmake) from what sphdem wrote: bodies.csv
+(and, where said, the particle files). Every check states its physics and its tolerance; each
+exits non-zero with the measured value when it fails.
+
+  headon  DIR            two equal spheres head-on: momentum conserved, restitution as given
+  rolling DIR [DIR2]     sliding sphere turns to rolling at 5/7 v0; DIR2: another rank count, same
+  rest    DIR            box settles at the static overlap M g / kn: no drift, no growing jitter
+  float   DIR            box floating in water: heave settles at the draft of the run's own water
+  agree   DIR DIR2       two runs give the same body trajectories
+"""
+import argparse
+import glob
+import os
+import sys
+
+import numpy as np
+
+COLS = "t,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,fx,fy,fz,mx,my,mz,cfx,cfy,cfz".split(",")
+G = 9.81
+failures = []
+
+
+def read(d):
+    path = os.path.join(d, "bodies.csv")
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+    if head != COLS:
+        sys.exit(f"{path}: header {head} is not the documented one")
+    a = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {k: [a[a[:, 1] == k][:, i] for i in range(len(COLS))] for k in np.unique(a[:, 1]).astype(int)}
+
+
+def col(b, name):
+    return b[COLS.index(name)]
+
+
+def check(name, value, lo, hi, unit=""):
+    ok = lo <= value <= hi
+    print(f"  {'ok  ' if ok else 'FAIL'} {name} = {value:.6g}{unit} (allowed [{lo:.6g}, {hi:.6g}])")
+    if not ok:
+        failures.append(name)
+
+
+def headon(d, e):
+    B = read(d)
+    m = 2600 * 4 / 3 * np.pi * 0.05**3
+    v0, v1 = col(B[0], "vz"), col(B[1], "vz")
+    p = m * v0 + m * v1
+    print(f"headon: {len(v0)} rows, momentum at start {p[0]:.3e}")
+    check("largest |total momentum| / (m |v|)", np.abs(p).max() / (m * 1.0), 0, 1e-10)
+    approach = v0[0] - v1[0]
+    sep = v1[-1] - v0[-1]
+    check("restitution / given", sep / approach / e, 0.98, 1.02)
+    check("contact force at the end (apart) [N]", np.abs(col(B[0], "cfz")[-1]), 0, 1e-12)
+    # the touch happened: the spheres did come to a common speed
+    check("smallest relative speed during contact / approach", np.abs(v0 - v1).min() / approach, 0, 0.05)
+
+
+def rolling(d, d2, v0=1.5, R=0.05):
+    B = read(d)[0]
+    t, vx, wy = col(B, "t"), col(B, "vx"), col(B, "wy")
+    print(f"rolling: {len(t)} rows to t = {t[-1]:.3f} s")
+    # analytic: sliding with a = -mu g until v = w R, at t* = 2 v0 / (7 mu g), then v = 5/7 v0
+    ts = 2 * v0 / (7 * 0.3 * G)
+    late = t > ts + 0.05
+    check("rolling speed / (5/7 v0)", vx[late].mean() / (5 / 7 * v0), 0.99, 1.01)
+    check("slip |v - w R| / v while rolling", np.abs(vx[late] - wy[late] * R).max() / vx[late].mean(), 0, 0.01)
+    early = t < 0.8 * ts
+    a = np.polyfit(t[early & (t > 0.005)], vx[early & (t > 0.005)], 1)[0]
+    check("sliding deceleration / (mu g)", -a / (0.3 * G), 0.98, 1.02)
+    if d2:
+        agree(d, d2, 1e-9)
+    # the body really changed owners: the rank of each of its particles (by id) in the first and the
+    # last particle file of the multi-rank run
+    files = sorted(glob.glob(os.path.join(d2, "particles_*.h5"))) if d2 else []
+    if files:
+        import h5py
+        owner = []
+        for fn in (files[0], files[-1]):
+            with h5py.File(fn, "r") as f:
+                sel = f["body"][:] == 0
+                ids, ranks = f["id"][:][sel], f["rank"][:][sel]
+                owner.append(dict(zip(ids.tolist(), ranks.tolist())))
+        common = set(owner[0]) & set(owner[1])
+        check("body particles kept", len(common) / len(owner[0]), 1.0, 1.0)
+        moved = sum(owner[0][i] != owner[1][i] for i in common) / len(common)
+        check("fraction of the body's particles that changed rank", moved, 0.2, 1.0)
+
+
+def rest(d):
+    B = read(d)[0]
+    t, x, y, z, vz = col(B, "t"), col(B, "x"), col(B, "y"), col(B, "z"), col(B, "vz")
+    m = 2000 * 0.1 * 0.08 * 0.06
+    ds = m * G / 1e5
+    print(f"rest: {len(t)} rows to t = {t[-1]:.3f} s, static overlap {ds:.4e} m")
+    overlap = 0.03 - z
+    late = t > t[-1] - 0.2
+    check("mean overlap over the last 0.2 s / (M g / kn)", overlap[late].mean() / ds, 0.99, 1.01)
+    check("overlap range over the last 0.2 s / (M g / kn)", np.ptp(overlap[late]) / ds, 0, 0.01)
+    check("horizontal drift [m]", max(np.abs(x - x[0]).max(), np.abs(y - y[0]).max()), 0, 1e-9)
+    mid = (t > 0.3) & (t < 0.5)
+    check("|vz| last 0.2 s / |vz| at 0.3-0.5 s (no growing jitter)", np.abs(vz[late]).max() / max(np.abs(vz[mid]).max(), 1e-300), 0, 1.0)
+    tilt = np.sqrt(col(B, "qx") ** 2 + col(B, "qy") ** 2 + col(B, "qz") ** 2)
+    check("largest rotation (|q_xyz|)", tilt.max(), 0, 1e-6)
+
+
+def float_(d, draft, tol):
+    B = read(d)[0]
+    t, z = col(B, "t"), col(B, "z")
+    late = t > t[-1] - 0.2
+    print(f"float: {len(t)} rows to t = {t[-1]:.3f} s, z at the end {z[-1]:.5f} m")
+    check("mean centre height over the last 0.2 s - expected [m]", z[late].mean() - draft, -tol, tol)
+    check("heave range over the last 0.2 s [m]", np.ptp(z[late]), 0, 2 * tol)
+
+
+def agree(d1, d2, rtol):
+    A, B = read(d1), read(d2)
+    if sorted(A) != sorted(B):
+        failures.append("bodies")
+        print("  FAIL different bodies")
+        return
+    for k in A:
+        for name in ("x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"):
+            a, b = col(A[k], name), col(B[k], name)
+            if len(a) != len(b):
+                failures.append("rows")
+                print(f"  FAIL body {k}: {len(a)} rows against {len(b)}")
+                return
+            scale = max(np.abs(a).max(), 1e-3 if name[0] in "xyz" else 1e-2)
+            check(f"body {k} {name}: largest difference / scale", np.abs(a - b).max() / scale, 0, rtol)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "agree"])
+    p.add_argument("dirs", nargs="+")
+    p.add_argument("--restitution", type=float, default=0.5)
+    p.add_argument("--draft-centre", type=float, help="float: expected centre height [m]")
+    p.add_argument("--tol", type=float, default=1e-3, help="float: tolerance [m]")
+    p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")
+    a = p.parse_args()
+    if a.case == "headon":
+        headon(a.dirs[0], a.restitution)
+    elif a.case == "rolling":
+        rolling(a.dirs[0], a.dirs[1] if len(a.dirs) > 1 else None)
+    elif a.case == "rest":
+        rest(a.dirs[0])
+    elif a.case == "float":
+        float_(a.dirs[0], a.draft_centre, a.tol)
+    else:
+        agree(a.dirs[0], a.dirs[1], a.rtol)
+    if failures:
+        sys.exit(f"FAILED: {', '.join(failures)}")
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()

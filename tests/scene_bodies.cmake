@@ -1,0 +1,35 @@
+# Rigid-body scenes (paper section 2.2): sphdem runs them and tests/check_bodies.py (or an example's
+# plotting script with --check) asserts the physics from bodies.csv. Included after scene.cmake
+# (its helpers). All names start scene_bodies_.
+#   scene_bodies_sphere_drop  paper 3.1 on 2 ranks against the analytic bounce (contact time, overlap,
+#                             apex, RMS), examples/sphere_drop/plot_sphere_drop.py --check
+#   scene_bodies_headon       two spheres head-on: momentum to 1e-10, restitution within 2 %
+#   scene_bodies_rest         a box settling on the floor: static overlap M g / kn, no drift or jitter
+#   scene_bodies_rolling      sliding -> rolling at 5/7 v0 (tangential spring), 1 and 2 ranks agree
+#                             to 1e-9 while the body's particles change owner
+set(SPHDEM_EXAMPLES ${CMAKE_SOURCE_DIR}/examples)
+set(chk ${CMAKE_CURRENT_SOURCE_DIR}/check_bodies.py)
+
+sphdem_scene_clean(bodies_sphere_drop)
+sphdem_scene_run(bodies_sphere_drop np2 2 300 -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_interval 0.65)
+add_test(NAME scene_bodies_sphere_drop_check COMMAND ${SPHDEM_PYTHON} ${SPHDEM_EXAMPLES}/sphere_drop/plot_sphere_drop.py
+         ${SPHDEM_SCENE_OUT}/scene_bodies_sphere_drop/np2 --check --data-dir ${CMAKE_SOURCE_DIR}/../shared/data
+         --png ${SPHDEM_SCENE_OUT}/scene_bodies_sphere_drop/sphere_drop.png)
+set_tests_properties(scene_bodies_sphere_drop_check PROPERTIES FIXTURES_REQUIRED scene_bodies_sphere_drop TIMEOUT 60)
+
+sphdem_scene_clean(bodies_headon)
+sphdem_scene_run(bodies_headon np2 2 120 -options_file ${SPHDEM_SCENES}/bodies_headon.opts)
+add_test(NAME scene_bodies_headon_check COMMAND ${SPHDEM_PYTHON} ${chk} headon ${SPHDEM_SCENE_OUT}/scene_bodies_headon/np2 --restitution 0.5)
+set_tests_properties(scene_bodies_headon_check PROPERTIES FIXTURES_REQUIRED scene_bodies_headon TIMEOUT 60)
+
+sphdem_scene_clean(bodies_rest)
+sphdem_scene_run(bodies_rest np2 2 120 -options_file ${SPHDEM_SCENES}/bodies_rest.opts)
+add_test(NAME scene_bodies_rest_check COMMAND ${SPHDEM_PYTHON} ${chk} rest ${SPHDEM_SCENE_OUT}/scene_bodies_rest/np2)
+set_tests_properties(scene_bodies_rest_check PROPERTIES FIXTURES_REQUIRED scene_bodies_rest TIMEOUT 60)
+
+sphdem_scene_clean(bodies_rolling)
+foreach(np 1 2)
+  sphdem_scene_run(bodies_rolling np${np} ${np} 120 -options_file ${SPHDEM_SCENES}/bodies_rolling.opts)
+endforeach()
+add_test(NAME scene_bodies_rolling_check COMMAND ${SPHDEM_PYTHON} ${chk} rolling ${SPHDEM_SCENE_OUT}/scene_bodies_rolling/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_rolling/np2)
+set_tests_properties(scene_bodies_rolling_check PROPERTIES FIXTURES_REQUIRED scene_bodies_rolling TIMEOUT 60)
