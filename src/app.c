@@ -48,6 +48,40 @@ static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
+/* Which physical effects this scene has, and what in it calls for each: what a scene does not
+   contain is not computed (no sweep without water, no contact search without a partner in reach,
+   each pair term compiled out when its coefficient is zero). */
+static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
+{
+  const SphFluid  *fl = &sim->fluid;
+  const SphScene  *sc = &sim->scene;
+  const PetscInt   nb = sim->bodies.n;
+  const PetscBool  water = sim->has_fluid, walls = (PetscBool)(sc->has_tank || sc->nobstacle > 0);
+  const PetscReal  g = PetscSqrtReal(sc->g[0] * sc->g[0] + sc->g[1] * sc->g[1] + sc->g[2] * sc->g[2]);
+  struct {
+    const char *name;
+    PetscBool   on;
+    const char *why;
+  } e[] = {
+    {"fluid continuity and pressure (eqs. 4-6)", water, water ? "water blocks (-fluid_boxes)" : "no water"},
+    {"laminar viscosity (eq. 5)", (PetscBool)(water && fl->nu > 0), !water ? "no water" : fl->nu > 0 ? "-sph_nu > 0" : "-sph_nu 0"},
+    {"artificial viscosity", (PetscBool)(water && fl->alpha > 0), !water ? "no water" : fl->alpha > 0 ? "-sph_visc_alpha > 0" : "-sph_visc_alpha 0 (default, as in the paper)"},
+    {"XSPH (eq. 7)", (PetscBool)(water && fl->eps > 0), !water ? "no water" : fl->eps > 0 ? "-sph_xsph_eps > 0" : "-sph_xsph_eps 0"},
+    {"density diffusion", (PetscBool)(water && fl->dd != SPH_DIFFUSION_NONE && fl->delta > 0), !water ? "no water" : fl->dd != SPH_DIFFUSION_NONE ? "-sph_density_diffusion" : "-sph_density_diffusion none (default)"},
+    {"fixed dynamic boundaries", (PetscBool)(water && walls), !water ? "no water (walls are exact planes for the bodies)" : walls ? "tank or obstacles next to water" : "no tank, no obstacle"},
+    {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
+    {"fluid-body force (eq. 10)", (PetscBool)(water && nb > 0), nb == 0 ? "no body" : water ? "bodies in water" : "no water"},
+    {"body-body contact (eqs. 11-15)", (PetscBool)(nb > 1), nb > 1 ? "two or more bodies (searched only where bounding spheres meet)" : "fewer than two bodies"},
+    {"body-wall contact (eqs. 11-15)", (PetscBool)(nb > 0 && walls), nb == 0 ? "no body" : walls ? "bodies and a tank or obstacles (searched only where a body is in reach)" : "no tank, no obstacle"},
+    {"gravity", (PetscBool)(g > 0), g > 0 ? "-gravity" : "-gravity 0,0,0"},
+  };
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(v, "Effects in this scene:\n"));
+  for (size_t k = 0; k < sizeof(e) / sizeof(e[0]); k++) PetscCall(PetscViewerASCIIPrintf(v, "  %-3s %-42s %s\n", e[k].on ? "on" : "off", e[k].name, e[k].why));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphSimSetUp(SphSim *sim)
 {
   PetscViewer v = PETSC_VIEWER_STDOUT_(sim->comm);
@@ -75,7 +109,11 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   /* without water there is no sound speed to derive, and no SPH sweep to run (only its kernel
      support still sizes the cells) */
   PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));
-  PetscCall(SphBodiesSetUp(&sim->bodies, sim->scene.dp, sim->scene.g, sim->comm));
+  {
+    /* the bodies' boundary layers are as many as the walls' (SphSceneSetDomain's rule) */
+    const PetscInt layers = sim->scene.layers ? sim->scene.layers : PetscMax(1, (PetscInt)PetscCeilReal(sim->fluid.kernel.support / sim->scene.dp - 0.5 - 1e-9));
+    PetscCall(SphBodiesSetUp(&sim->bodies, &sim->fluid, sim->scene.dp, layers, sim->has_fluid, sim->scene.g, sim->comm));
+  }
   sim->scene.bodies = &sim->bodies;
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
@@ -100,6 +138,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   if (sim->has_fluid) PetscCall(SphFluidView(&sim->fluid, v));
   else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
   PetscCall(SphBodiesView(&sim->bodies, v));
+  PetscCall(ViewEffects(sim, v));
   PetscCall(SphGridView(&sim->grid, v));
   PetscCall(SphTSView(&sim->ts, v));
   PetscCall(SphIOView(sim->io, v));

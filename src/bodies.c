@@ -4,6 +4,8 @@
 
 #define SPH_MAX_BODIES 100000
 
+const char *const SphBodyFluidBoundaries[] = {"layers", "shell", "SphBodyFluidBoundary", "SPH_BODY_FLUID_", NULL};
+
 PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
 {
   PetscBool set;
@@ -11,14 +13,15 @@ PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(bs, sizeof(*bs)));
   bs->spacing = -1;
-  bs->mass_factor = 1.0;
+  bs->mass_factor = -1; /* calibrated at set-up */
   PetscOptionsBegin(comm, NULL, "Rigid bodies", NULL);
   PetscCall(PetscOptionsInt("-body_count", "Number of rigid bodies, configured by -body0_*, -body1_*, ... [-]", "SphBodiesSetFromOptions", bs->n, &bs->n, NULL));
   PetscCall(PetscOptionsReal("-body_out_interval", "Simulated time between rows of bodies.csv [s] (0: every step)", "SphBodiesSetFromOptions", bs->out_interval, &bs->out_interval, NULL));
   PetscCall(PetscOptionsReal("-body_particle_spacing", "Spacing of the surface particles of the bodies [m] (default dp/2, as in the paper)", "SphBodiesSetFromOptions", bs->spacing, &bs->spacing, &set));
-  PetscCall(PetscOptionsReal("-body_particle_mass", "Mass of a surface particle as the fraction of a fluid particle's, rho0 dp^3 [-]", "SphBodiesSetFromOptions", bs->mass_factor, &bs->mass_factor, NULL));
+  PetscCall(PetscOptionsEnum("-body_fluid_boundary", "What the water sees of a body: layers (boundary layers at dp inside the surface, as the tank walls) or shell (the surface particles, the paper's single layer)", "SphBodiesSetFromOptions", SphBodyFluidBoundaries, (PetscEnum)bs->fluid_boundary, (PetscEnum *)&bs->fluid_boundary, NULL));
+  PetscCall(PetscOptionsReal("-body_particle_mass", "With -body_fluid_boundary shell: mass of a surface particle over rho0 dp^3 [-] (default: calibrated so that a flat face feels the water's pressure)", "SphBodiesSetFromOptions", bs->mass_factor, &bs->mass_factor, NULL));
   PetscOptionsEnd();
-  PetscCheck(bs->mass_factor > 0 && bs->mass_factor <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_particle_mass must be in (0, 10], got %g", (double)bs->mass_factor);
+  PetscCheck(bs->mass_factor == -1 || (bs->mass_factor > 0 && bs->mass_factor <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_particle_mass must be in (0, 10], got %g", (double)bs->mass_factor);
   PetscCheck(bs->n >= 0 && bs->n <= SPH_MAX_BODIES, comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_count must be in [0, %d], got %" PetscInt_FMT, SPH_MAX_BODIES, bs->n);
   PetscCheck(bs->out_interval >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_out_interval must be >= 0 [s], got %g", (double)bs->out_interval);
   PetscCheck(!set || bs->spacing > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_particle_spacing must be positive [m], got %g", (double)bs->spacing);
@@ -32,11 +35,91 @@ PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBodiesSetUp(SphBodies *bs, PetscReal dp, const PetscReal g[3], MPI_Comm comm)
+/* Body-frame points of body b's boundary layers: a lattice of spacing about dp inside the body, the
+   points between dp/4 and `layers` dp deep (a box: its own lattice, the first layer dp/2 under each
+   face, as the tank walls under theirs). *vol: the lattice cell volume. */
+static PetscErrorCode FillSample(const SphBody *b, PetscReal dp, PetscInt layers, PetscInt *n, PetscReal **xb, PetscReal *vol)
+{
+  PetscReal h[3], lo[3], ext[3];
+  PetscInt  N[3], cap, m = 0;
+
+  PetscFunctionBeginUser;
+  if (b->shape == SPH_BODY_BOX) {
+    for (int d = 0; d < 3; d++) {
+      N[d]  = PetscMax(1, (PetscInt)PetscFloorReal(b->size[d] / dp + 0.5));
+      h[d]  = b->size[d] / N[d];
+      lo[d] = -0.5 * b->size[d];
+    }
+  } else {
+    /* a lattice about the centre of mass over the bounding box of the shape */
+    PetscReal R = b->shape == SPH_BODY_SPHERE ? b->radius : 0;
+    if (b->shape == SPH_BODY_CYLINDER) { ext[0] = ext[1] = b->radius; ext[2] = 0.5 * b->length; }
+    else if (b->shape == SPH_BODY_SPHERE) ext[0] = ext[1] = ext[2] = R;
+    else {
+      ext[0] = ext[1] = ext[2] = 0;
+      for (PetscInt t = 0; t < 9 * b->ntri; t += 3)
+        for (int d = 0; d < 3; d++) ext[d] = PetscMax(ext[d], PetscAbsReal(b->tri[t + d]));
+    }
+    for (int d = 0; d < 3; d++) {
+      N[d]  = 2 * (PetscInt)PetscCeilReal(ext[d] / dp);
+      h[d]  = dp;
+      lo[d] = -0.5 * N[d] * dp;
+    }
+  }
+  cap = N[0] * N[1] * N[2];
+  PetscCall(PetscMalloc1(3 * (size_t)cap + 3, xb));
+  for (PetscInt k = 0; k < N[2]; k++)
+    for (PetscInt j = 0; j < N[1]; j++)
+      for (PetscInt i = 0; i < N[0]; i++) {
+        const PetscReal p[3] = {lo[0] + (i + 0.5) * h[0], lo[1] + (j + 0.5) * h[1], lo[2] + (k + 0.5) * h[2]};
+        PetscReal       depth;
+        if (b->shape == SPH_BODY_BOX) {
+          /* lattice layers counted from each face: layer l is at depth (l + 1/2) h */
+          PetscInt l = PETSC_MAX_INT;
+          l = PetscMin(l, PetscMin(i, N[0] - 1 - i));
+          l = PetscMin(l, PetscMin(j, N[1] - 1 - j));
+          l = PetscMin(l, PetscMin(k, N[2] - 1 - k));
+          if (l >= layers) continue;
+        } else {
+          depth = -SphBodySignedDistanceBody(b, p);
+          if (depth < 0.25 * dp || depth > layers * dp) continue;
+        }
+        for (int d = 0; d < 3; d++) (*xb)[3 * m + d] = p[d];
+        m++;
+      }
+  *n   = m;
+  *vol = h[0] * h[1] * h[2];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, PetscInt layers, PetscBool has_fluid, const PetscReal g[3], MPI_Comm comm)
 {
   PetscFunctionBeginUser;
   if (!bs->n) PetscFunctionReturn(0);
+  bs->layers = layers;
+  PetscCall(PetscCalloc3(bs->n, &bs->nfill, bs->n + 1, &bs->foff, bs->n, &bs->mfill));
+  if (has_fluid && bs->fluid_boundary == SPH_BODY_FLUID_LAYERS) {
+    PetscReal **xs;
+    PetscCall(PetscMalloc1(bs->n, &xs));
+    bs->nfill_total = 0;
+    for (PetscInt k = 0; k < bs->n; k++) {
+      PetscReal vol = 0;
+      PetscCall(FillSample(&bs->b[k], dp, layers, &bs->nfill[k], &xs[k], &vol));
+      bs->mfill[k] = fl->rho0 * vol;
+      bs->foff[k]  = bs->nfill_total;
+      bs->nfill_total += bs->nfill[k];
+    }
+    bs->foff[bs->n] = bs->nfill_total;
+    PetscCall(PetscMalloc1(3 * bs->nfill_total + 3, &bs->xfill));
+    for (PetscInt k = 0; k < bs->n; k++) {
+      PetscCall(PetscArraycpy(bs->xfill + 3 * bs->foff[k], xs[k], 3 * bs->nfill[k]));
+      PetscCall(PetscFree(xs[k]));
+    }
+    PetscCall(PetscFree(xs));
+  }
   if (bs->spacing <= 0) bs->spacing = 0.5 * dp;
+  if (bs->fluid_boundary == SPH_BODY_FLUID_LAYERS || !has_fluid) bs->mass_factor = 0; /* the surface spheres do not act on the water */
+  else if (bs->mass_factor < 0) bs->mass_factor = SphBodiesSurfaceMassFactor(&fl->kernel, fl->ktype, dp, bs->spacing);
   PetscCall(PetscCalloc4(bs->n, &bs->rbound, 3 * bs->n, &bs->ext, bs->n, &bs->nsurf, bs->n + 1, &bs->xoff));
   PetscCall(PetscCalloc6(3 * bs->n, &bs->Ff, 3 * bs->n, &bs->Tf, 3 * bs->n, &bs->Fc, 3 * bs->n, &bs->Tc, 3 * bs->n, &bs->F, 3 * bs->n, &bs->T));
   {
@@ -64,10 +147,35 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, PetscReal dp, const PetscReal g[3],
   PetscFunctionReturn(0);
 }
 
+/* The surface particle mass for which a flat face of surface particles (spacing s) in water at rest
+   at pressure p feels exactly p per unit area from the fluid lattice (spacing dp, first layer dp/2
+   away): eq. 10 on one layer sums m_s m_a (p_s/rho^2 + p_a/rho^2) grad W over the fluid side, which
+   with the fluid particle's mass overstates the pressure force about fivefold (Wendland, h = 1.2
+   sqrt(3) dp). Averaged over the four positions of a surface particle in a lattice cell. */
+PetscReal SphBodiesSurfaceMassFactor(const SphKernel *k, SphKernelType type, PetscReal dp, PetscReal s)
+{
+  const PetscInt  nr = (PetscInt)PetscCeilReal(k->support / dp) + 1;
+  const PetscReal off[4][2] = {{0, 0}, {0.5, 0}, {0, 0.5}, {0.5, 0.5}};
+  PetscReal       sum = 0;
+  for (int o = 0; o < 4; o++) {
+    const PetscReal x0 = off[o][0] * dp, y0 = off[o][1] * dp;
+    for (PetscInt i = -nr; i <= nr; i++)
+      for (PetscInt j = -nr; j <= nr; j++)
+        for (PetscInt kk = 0; kk <= nr; kk++) {
+          const PetscReal x = (i + 0.5) * dp - x0, y = (j + 0.5) * dp - y0, z = (kk + 0.5) * dp, r = PetscSqrtReal(x * x + y * y + z * z);
+          if (r < k->support && r > 0) sum += -SphKernelF(k, type, r) * z;
+        }
+  }
+  sum *= 0.25;
+  /* force per area (f rho0 dp^3 / s^2) (2 p / rho0^2) rho0 dp^3 sum = p */
+  return s * s / (2.0 * PetscPowRealInt(dp, 6) * sum);
+}
+
 PetscErrorCode SphBodiesFreeSamples(SphBodies *bs)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree(bs->xb));
+  PetscCall(PetscFree(bs->xfill));
   PetscFunctionReturn(0);
 }
 
@@ -75,9 +183,12 @@ PetscErrorCode SphBodiesView(const SphBodies *bs, PetscViewer v)
 {
   PetscFunctionBeginUser;
   if (!bs->n) PetscFunctionReturn(0);
-  PetscCall(PetscViewerASCIIPrintf(v, "Rigid bodies: %" PetscInt_FMT ", %" PetscInt_FMT " surface particles at spacing %g m\n", bs->n, bs->nsurf_total, (double)bs->spacing));
+  PetscCall(PetscViewerASCIIPrintf(v, "Rigid bodies: %" PetscInt_FMT ", %" PetscInt_FMT " surface spheres at spacing %g m", bs->n, bs->nsurf_total, (double)bs->spacing));
+  if (bs->nfill_total) PetscCall(PetscViewerASCIIPrintf(v, "; the water sees %" PetscInt_FMT " boundary particles in %" PetscInt_FMT " layers inside the surfaces\n", bs->nfill_total, bs->layers));
+  else if (bs->mass_factor > 0) PetscCall(PetscViewerASCIIPrintf(v, "; the water sees the surface particles (shell), each of mass %.4g rho0 dp^3\n", (double)bs->mass_factor));
+  else PetscCall(PetscViewerASCIIPrintf(v, "\n"));
   for (PetscInt k = 0; k < bs->n; k++) {
-    PetscCall(PetscViewerASCIIPrintf(v, "  body %" PetscInt_FMT ": %" PetscInt_FMT " surface particles, bounding radius %g m\n", k, bs->nsurf[k], (double)bs->rbound[k]));
+    PetscCall(PetscViewerASCIIPrintf(v, "  body %" PetscInt_FMT ": %" PetscInt_FMT " surface spheres, %" PetscInt_FMT " boundary particles, bounding radius %g m\n", k, bs->nsurf[k], bs->nfill[k], (double)bs->rbound[k]));
     PetscCall(PetscViewerASCIIPushTab(v));
     PetscCall(SphBodyView(&bs->b[k], v));
     PetscCall(PetscViewerASCIIPopTab(v));
@@ -93,6 +204,8 @@ PetscErrorCode SphBodiesDestroy(SphBodies *bs)
   PetscCall(PetscFree4(bs->rbound, bs->ext, bs->nsurf, bs->xoff));
   PetscCall(PetscFree6(bs->Ff, bs->Tf, bs->Fc, bs->Tc, bs->F, bs->T));
   PetscCall(PetscFree(bs->xb));
+  PetscCall(PetscFree(bs->xfill));
+  PetscCall(PetscFree3(bs->nfill, bs->foff, bs->mfill));
   bs->n = 0;
   PetscFunctionReturn(0);
 }
@@ -143,6 +256,11 @@ PetscReal SphBodySignedDistance(const SphBody *b, const PetscReal xw[3])
 {
   PetscReal p[3];
   SphBodyToBody(b, xw, p);
+  return SphBodySignedDistanceBody(b, p);
+}
+
+PetscReal SphBodySignedDistanceBody(const SphBody *b, const PetscReal p[3])
+{
   switch (b->shape) {
   case SPH_BODY_SPHERE: return PetscSqrtReal(Dot3(p, p)) - b->radius;
   case SPH_BODY_BOX: {

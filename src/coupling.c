@@ -38,7 +38,8 @@ PetscErrorCode SphCouplingSetUp(SphCoupling *c, const SphBodies *bs, const SphSc
   PetscCall(SphContactSetUp(&c->contact, bs->n, bs->b));
   PetscCall(SphWallsSetUp(&c->walls, sc->has_tank, lo, hi, sc->nobstacle, sc->obstacle));
   /* two surface spheres touch at one spacing (their diameter, paper section 2.2) */
-  c->reach = bs->spacing;
+  c->reach    = bs->spacing;
+  c->dem_kind = SphBodiesDEMKind(bs);
   PetscCall(PetscCalloc2(bs->n + 1, &c->bodywall, bs->n, &c->bb));
   PetscFunctionReturn(0);
 }
@@ -226,9 +227,9 @@ static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphBodies *bs, const 
   }
   /* entries: index i < f->n owned, else ghost i - f->n */
   for (PetscInt i = 0; i < f->n; i++)
-    if (f->body[i] >= 0 && c->bb[f->body[i]]) { c->skey[m] = FineKey(&f->x[3 * i], inv); c->sidx[m] = i; m++; }
+    if (f->kind[i] == c->dem_kind && c->bb[f->body[i]]) { c->skey[m] = FineKey(&f->x[3 * i], inv); c->sidx[m] = i; m++; }
   for (PetscInt i = 0; i < h->ng; i++)
-    if (h->kind[i] == SPH_KIND_MOVING && h->body[i] >= 0 && c->bb[h->body[i]]) { c->skey[m] = FineKey(&h->x[3 * i], inv); c->sidx[m] = f->n + i; m++; }
+    if (h->kind[i] == c->dem_kind && c->bb[h->body[i]]) { c->skey[m] = FineKey(&h->x[3 * i], inv); c->sidx[m] = f->n + i; m++; }
   {
     KeyIdx *ki = (KeyIdx *)c->sbuf;
     for (PetscInt e = 0; e < m; e++) { ki[e].key = c->skey[e]; ki[e].idx = c->sidx[e]; }
@@ -270,7 +271,7 @@ static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphF
   PetscFunctionBeginUser;
   for (PetscInt i = 0; i < f->n; i++) {
     const PetscInt k = f->body[i];
-    if (k < 0 || c->bodywall[k] == c->bodywall[k + 1]) continue;
+    if (f->kind[i] != c->dem_kind || c->bodywall[k] == c->bodywall[k + 1]) continue;
     for (PetscInt e = c->bodywall[k]; e < c->bodywall[k + 1]; e++) {
       const PetscInt   p = e, w = c->pb[p] - nb;
       const PetscReal *x = &f->x[3 * i];

@@ -156,6 +156,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   for (PetscInt i = a0; i < a1; i++) {
     const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
     const int       fi = A->kind[i] == 0;
+    if (A->kind[i] == SPH_KIND_SURFACE) continue; /* a surface sphere: nothing to exchange with the water */
     const float     xf = oA->xf[i], yf = oA->yf[i], zf = oA->zf[i];
     const PetscInt  jb = self ? i + 1 : b0, len = b1 - jb;
     const float *restrict Xb = oB->xf + jb, *restrict Yb = oB->yf + jb, *restrict Zb = oB->zf + jb;
@@ -314,6 +315,10 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       fl->yf[s][i] = (float)set[s].x[3 * i + 1];
       fl->zf[s][i] = (float)set[s].x[3 * i + 2];
     }
+    /* the surface spheres of bodies do not act on the water (bodies.h: the water sees their
+       boundary layers): placed far away for the filter, they cost the sweep nothing */
+    for (PetscInt i = 0; i < set[s].n; i++)
+      if (set[s].kind[i] == SPH_KIND_SURFACE) fl->xf[s][i] = fl->yf[s][i] = fl->zf[s][i] = 1e30f;
     out[s].P  = fl->P[s];
     out[s].ir = fl->ir[s];
     out[s].xf = fl->xf[s];

@@ -1,7 +1,7 @@
 #include <sphdem/particles.h>
 #include <string.h>
 
-const char *const SphKindNames[] = {"fluid", "fixed", "moving"};
+const char *const SphKindNames[] = {"fluid", "fixed", "moving", "surface"};
 
 /* Spare slots DMSwarm keeps beyond the local size: small, because in 3.18 every point removal
    zeroes the whole spare buffer. */

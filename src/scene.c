@@ -175,7 +175,7 @@ typedef struct {
 } Emitter;
 
 /* One particle at x; body >= 0 with its body-frame offset xb for a surface particle. */
-static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscReal x[3], SphKind kind, PetscInt body, const PetscReal xb[3])
+static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const SphFluid *fl, const PetscReal x[3], SphKind kind, PetscInt body, const PetscReal xb[3], PetscReal mass)
 {
   PetscFunctionBeginUser;
   const PetscInt64 id = em->id++;
@@ -198,9 +198,7 @@ static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const Sp
     em->f.p[k]   = 0;
   }
   em->f.rhopre[k] = em->f.rho[k];
-  /* surface particles too carry a fluid particle's mass: at spacing dp/2 in one layer that is the
-     mass per area of four wall layers, what the kernel support next to a wall needs */
-  em->f.m[k]    = fl->rho0 * sc->dp * sc->dp * sc->dp * (body >= 0 ? sc->bodies->mass_factor : 1.0);
+  em->f.m[k]      = mass;
   em->f.kind[k] = kind;
   em->f.id[k]   = id;
   em->f.rank[k] = em->ps->rank;
@@ -217,7 +215,7 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
 
   PetscFunctionBeginUser;
   for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
-  PetscCall(EmitterPushPoint(em, sc, fl, x, kind, -1, NULL));
+  PetscCall(EmitterPushPoint(em, sc, fl, x, kind, -1, NULL, fl->rho0 * sc->dp * sc->dp * sc->dp));
   PetscFunctionReturn(0);
 }
 
@@ -277,14 +275,21 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
         }
   }
   sc->nfluid_particles = (PetscInt)(em.id - n0);
-  /* surface particles of the bodies, where the bodies are now */
+  /* the bodies, where they are now: surface spheres (massless for the water unless they are its
+     boundary, the shell of -body_fluid_boundary shell), then the boundary layers inside */
   n0 = em.id;
   for (PetscInt k = 0; k < nb; k++) {
     const SphBodies *bs = sc->bodies;
+    const PetscReal  ms = bs->mass_factor * fl->rho0 * sc->dp * sc->dp * sc->dp;
     for (PetscInt j = bs->xoff[k]; j < bs->xoff[k + 1]; j++) {
       PetscReal x[3];
       SphBodyToWorld(&bs->b[k], &bs->xb[3 * j], x);
-      PetscCall(EmitterPushPoint(&em, sc, fl, x, SPH_KIND_MOVING, k, &bs->xb[3 * j]));
+      PetscCall(EmitterPushPoint(&em, sc, fl, x, SphBodiesDEMKind(bs), k, &bs->xb[3 * j], ms));
+    }
+    for (PetscInt j = bs->foff[k]; j < bs->foff[k + 1]; j++) {
+      PetscReal x[3];
+      SphBodyToWorld(&bs->b[k], &bs->xfill[3 * j], x);
+      PetscCall(EmitterPushPoint(&em, sc, fl, x, SPH_KIND_MOVING, k, &bs->xfill[3 * j], bs->mfill[k]));
     }
   }
   sc->nbody_particles = (PetscInt)(em.id - n0);
@@ -338,7 +343,7 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid 
 PetscErrorCode SphSceneView(SphScene *sc, PetscViewer v)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall, %" PetscInt_FMT " obstacle and %" PetscInt_FMT " body surface particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n", (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nbody_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles + sc->nbody_particles, sc->layers));
+  PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall, %" PetscInt_FMT " obstacle and %" PetscInt_FMT " body particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n", (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nbody_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles + sc->nbody_particles, sc->layers));
   if (sc->has_tank) PetscCall(PetscViewerASCIIPrintf(v, "  open-top tank: inner corner (%g, %g, %g) m, size %g x %g x %g m\n", (double)sc->tank_origin[0], (double)sc->tank_origin[1], (double)sc->tank_origin[2], (double)sc->tank_size[0], (double)sc->tank_size[1], (double)sc->tank_size[2]));
   PetscCall(PetscViewerASCIIPrintf(v, "  %" PetscInt_FMT " fluid block(s), deepest %g m; %" PetscInt_FMT " obstacle(s); gravity (%g, %g, %g) m/s^2\n", sc->nfluid, (double)sc->depth, sc->nobstacle, (double)sc->g[0], (double)sc->g[1], (double)sc->g[2]));
   PetscCall(PetscViewerASCIIPrintf(v, "  domain [%g, %g] x [%g, %g] x [%g, %g] m\n", (double)sc->domain_lo[0], (double)sc->domain_hi[0], (double)sc->domain_lo[1], (double)sc->domain_hi[1], (double)sc->domain_lo[2], (double)sc->domain_hi[2]));

@@ -42,7 +42,22 @@ def check(name, value, lo, hi, unit=""):
         failures.append(name)
 
 
+def h5_matches_csv(d):
+    """bodies.h5 holds the same table as bodies.csv (to the CSV's 10 digits), with its column names."""
+    import h5py
+    with h5py.File(os.path.join(d, "bodies.h5"), "r") as f:
+        t = f["bodies"][:]
+        cols = f["bodies"].attrs["columns"]
+    cols = cols.decode() if isinstance(cols, bytes) else str(cols)
+    c = np.loadtxt(os.path.join(d, "bodies.csv"), delimiter=",", skiprows=1, ndmin=2)
+    ok = cols.split(",") == COLS and t.shape == c.shape and np.allclose(t, c, rtol=1e-9, atol=1e-12)
+    print(f"  {'ok  ' if ok else 'FAIL'} bodies.h5 {t.shape} against bodies.csv {c.shape}, columns {'as documented' if cols.split(',') == COLS else cols}")
+    if not ok:
+        failures.append("bodies.h5")
+
+
 def headon(d, e):
+    h5_matches_csv(d)
     B = read(d)
     m = 2600 * 4 / 3 * np.pi * 0.05**3
     v0, v1 = col(B[0], "vz"), col(B[1], "vz")
@@ -105,13 +120,23 @@ def rest(d):
     check("largest rotation (|q_xyz|)", tilt.max(), 0, 1e-6)
 
 
-def float_(d, draft, tol):
+def float_(d, a):
+    """The centre settles where the run's own water holds the body: water volume from the fluid
+    particles of the first file (N dp^3), level H = (V_water + M / rho0) / A_tank, draft
+    M / (rho0 A_body), centre H - draft + height / 2."""
+    import h5py
     B = read(d)[0]
     t, z = col(B, "t"), col(B, "z")
-    late = t > t[-1] - 0.2
-    print(f"float: {len(t)} rows to t = {t[-1]:.3f} s, z at the end {z[-1]:.5f} m")
-    check("mean centre height over the last 0.2 s - expected [m]", z[late].mean() - draft, -tol, tol)
-    check("heave range over the last 0.2 s [m]", np.ptp(z[late]), 0, 2 * tol)
+    first = sorted(glob.glob(os.path.join(d, "particles_*.h5")))[0]
+    with h5py.File(first, "r") as f:
+        nf = int((f["kind"][:] == 0).sum())
+    vw = nf * a.dp**3
+    H = (vw + a.mass / 1000.0) / a.tank_area
+    zc = H - a.mass / (1000.0 * a.body_area) + 0.5 * a.height
+    late = t > t[-1] - 0.3
+    print(f"float: {len(t)} rows to t = {t[-1]:.3f} s; {nf} fluid particles, level {H:.5f} m, expected centre {zc:.5f} m")
+    check("mean centre height over the last 0.3 s - expected, in dp", (z[late].mean() - zc) / a.dp, -a.tol, a.tol)
+    check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
 
 
 def agree(d1, d2, rtol):
@@ -136,8 +161,12 @@ def main():
     p.add_argument("case", choices=["headon", "rolling", "rest", "float", "agree"])
     p.add_argument("dirs", nargs="+")
     p.add_argument("--restitution", type=float, default=0.5)
-    p.add_argument("--draft-centre", type=float, help="float: expected centre height [m]")
-    p.add_argument("--tol", type=float, default=1e-3, help="float: tolerance [m]")
+    p.add_argument("--dp", type=float, help="float: particle spacing [m]")
+    p.add_argument("--mass", type=float, help="float: body mass [kg]")
+    p.add_argument("--tank-area", type=float, help="float: inner tank area [m^2]")
+    p.add_argument("--body-area", type=float, help="float: waterplane area of the body [m^2]")
+    p.add_argument("--height", type=float, help="float: body height [m]")
+    p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]")
     p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")
     a = p.parse_args()
     if a.case == "headon":
@@ -147,7 +176,7 @@ def main():
     elif a.case == "rest":
         rest(a.dirs[0])
     elif a.case == "float":
-        float_(a.dirs[0], a.draft_centre, a.tol)
+        float_(a.dirs[0], a)
     else:
         agree(a.dirs[0], a.dirs[1], a.rtol)
     if failures:

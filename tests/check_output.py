@@ -3,7 +3,7 @@
                                  --fluid F --wall W --obstacle O --dp DP [--rho0 R] [--monitor K]
 
 DIR is the -out_dir of a fixed-step run (-ts_dt DT) of P ranks, LOG its standard output. Checks:
-  * the log's "Scene: ... F fluid, W wall, O obstacle and B body surface particles (N in all)" against the counts
+  * the log's "Scene: ... F fluid, W wall, O obstacle and B body particles (N in all)" against the counts
     given (counted by hand from the scene's lattice), N = F + W + O, and its end-of-run particle count;
   * the files particles_00000.h5 ... are consecutive, one per output time: 0, I, 2 I, ... up to T,
     and T itself (the forced final write) when T is not a multiple of I;
@@ -54,7 +54,7 @@ def main():
     # the run log
     with open(a.log) as fp:
         log = fp.read()
-    m = re.search(r"Scene: dp = \S+ m, (\d+) fluid, (\d+) wall, (\d+) obstacle and \d+ body surface particles \((\d+) in all\)", log)
+    m = re.search(r"Scene: dp = \S+ m, (\d+) fluid, (\d+) wall, (\d+) obstacle and \d+ body particles \((\d+) in all\)", log)
     if not m:
         fail(f"{a.log}: no 'Scene: ... (N in all)' line")
     F, W, O, N = (int(v) for v in m.groups())

@@ -33,3 +33,7 @@ foreach(np 1 2)
 endforeach()
 add_test(NAME scene_bodies_rolling_check COMMAND ${SPHDEM_PYTHON} ${chk} rolling ${SPHDEM_SCENE_OUT}/scene_bodies_rolling/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_rolling/np2)
 set_tests_properties(scene_bodies_rolling_check PROPERTIES FIXTURES_REQUIRED scene_bodies_rolling TIMEOUT 60)
+
+# The DEM-only sphere drop does no fluid work: its log lists the fluid effects as off and the run
+# evaluates no SPH pair (the physics check above needs the run's output, so a failed run fails it).
+set_tests_properties(scene_bodies_sphere_drop_np2 PROPERTIES PASS_REGULAR_EXPRESSION "off fluid continuity and pressure.*Run: [0-9]+ steps.* 0 pair interactions/s")

@@ -18,6 +18,7 @@ typedef struct {
   SphContact  contact;     /* law, materials and the patch history */
   SphWalls    walls;       /* tank faces and obstacles as exact surfaces */
   PetscReal   reach;       /* contact distance between two surface spheres [m] */
+  PetscInt    dem_kind;    /* the kind (SphKind) of the surface spheres */
   /* candidate patches of this evaluation (the same on every rank: from the replicated states) */
   PetscInt    npatch, patchcap;
   PetscInt   *pa, *pb;     /* partners: body a < b, or b = nbodies + wall */

@@ -4,7 +4,10 @@
    that every sweep fetches once. Owned particles only; ghosts live in the halo module. */
 #include <petscdmswarm.h>
 
-typedef enum { SPH_KIND_FLUID = 0, SPH_KIND_FIXED = 1, SPH_KIND_MOVING = 2 } SphKind;
+/* fluid; fixed boundary (walls, obstacles); moving boundary (a body's boundary layers for the fluid);
+   surface sphere of a body (the multisphere DEM; massless for the fluid unless -body_fluid_boundary
+   shell makes the surface particles the moving boundary, as in the paper) */
+typedef enum { SPH_KIND_FLUID = 0, SPH_KIND_FIXED = 1, SPH_KIND_MOVING = 2, SPH_KIND_SURFACE = 3 } SphKind;
 PETSC_EXTERN const char *const SphKindNames[];
 
 /* Field names as registered in the DMSwarm (and as written to HDF5). */
