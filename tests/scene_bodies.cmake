@@ -5,6 +5,7 @@
 #                             apex, RMS), examples/sphere_drop/plot_sphere_drop.py --check
 #   scene_bodies_headon       two spheres head-on: momentum to 1e-10, restitution within 2 %
 #   scene_bodies_rest         a box settling on the floor: static overlap M g / kn, no drift or jitter
+#   scene_bodies_float        a coarse box in water settling at the Archimedes height of its own water
 #   scene_bodies_rolling      sliding -> rolling at 5/7 v0 (tangential spring), 1 and 2 ranks agree
 #                             to 1e-9 while the body's particles change owner
 set(SPHDEM_EXAMPLES ${CMAKE_SOURCE_DIR}/examples)
@@ -37,3 +38,12 @@ set_tests_properties(scene_bodies_rolling_check PROPERTIES FIXTURES_REQUIRED sce
 # The DEM-only sphere drop does no fluid work: its log lists the fluid effects as off and the run
 # evaluates no SPH pair (the physics check above needs the run's output, so a failed run fails it).
 set_tests_properties(scene_bodies_sphere_drop_np2 PROPERTIES PASS_REGULAR_EXPRESSION "off fluid continuity and pressure.*Run: [0-9]+ steps.* 0 pair interactions/s")
+
+# A coarse box floating at the water's surface (heave only) settles where the run's own water holds
+# it: the mean centre height over the last 0.3 s within 0.25 dp of the Archimedes height, and its
+# heave range below 0.25 dp. Box 0.125 x 0.125 x 0.075 m, 500 kg/m^3, tank area 0.0625 m^2.
+sphdem_scene_clean(bodies_float)
+sphdem_scene_run(bodies_float np2 2 600 -options_file ${SPHDEM_SCENES}/bodies_float.opts)
+add_test(NAME scene_bodies_float_check COMMAND ${SPHDEM_PYTHON} ${chk} float ${SPHDEM_SCENE_OUT}/scene_bodies_float/np2
+         --dp 0.0125 --mass 0.5859375 --tank-area 0.0625 --body-area 0.015625 --height 0.075 --tol 0.25)
+set_tests_properties(scene_bodies_float_check PROPERTIES FIXTURES_REQUIRED scene_bodies_float TIMEOUT 60)
