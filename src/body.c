@@ -334,13 +334,14 @@ PetscErrorCode SphBodySetMesh(SphBody *b, PetscInt ntri, const PetscReal xyz[])
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBodySetSTL(SphBody *b, MPI_Comm comm, const char path[])
+PetscErrorCode SphBodySetSTL(SphBody *b, MPI_Comm comm, const char path[], PetscReal scale)
 {
   PetscInt   ntri;
   PetscReal *xyz;
 
   PetscFunctionBeginUser;
   PetscCall(SphSTLRead(comm, path, &ntri, &xyz));
+  for (PetscInt k = 0; k < 9 * ntri; k++) xyz[k] *= scale; /* CAD files are often in mm */
   PetscCall(SphBodySetMesh(b, ntri, xyz));
   PetscCall(PetscFree(xyz));
   PetscFunctionReturn(0);
@@ -443,6 +444,7 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   PetscBool    set_rho, set_m, set_x, set, fixed[6] = {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE};
   PetscReal    kn = SPH_BODY_KN, e = SPH_BODY_RESTITUTION, mu = SPH_BODY_FRICTION;
   char         path[PETSC_MAX_PATH_LEN] = "", *dofs[6];
+  PetscReal    stl_scale = 1.0;
   PetscInt     ndof = 6;
   const char  *pre = prefix ? prefix : "";
 
@@ -455,6 +457,7 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   PetscCall(PetscOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%ssize takes 3 values, got %" PetscInt_FMT, pre, n);
   PetscCall(PetscOptionsString("-stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
+  PetscCall(PetscOptionsReal("-stl_scale", "Factor from the STL file's units to m (0.001 for a file in mm) [-]", "SphBodySetFromOptions", stl_scale, &stl_scale, NULL));
   PetscCall(PetscOptionsReal("-density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
   PetscCall(PetscOptionsReal("-mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
   n = 3;
@@ -508,7 +511,8 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
     break;
   case SPH_BODY_MESH:
     PetscCheck(path[0], comm, PETSC_ERR_ARG_WRONG, "A mesh body needs -%sstl <file>", pre);
-    PetscCall(SphBodySetSTL(b, comm, path));
+    PetscCheck(stl_scale > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sstl_scale must be positive, got %g", pre, (double)stl_scale);
+    PetscCall(SphBodySetSTL(b, comm, path, stl_scale));
     break;
   }
   if (set_rho) PetscCall(SphBodySetDensity(b, density));

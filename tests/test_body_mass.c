@@ -188,7 +188,7 @@ static PetscErrorCode BoxFiles(void)
     PetscCheck(ntri == 12, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: %" PetscInt_FMT " triangles, expected 12", files[f], ntri);
     PetscCall(SameOnAllRanks(files[f], ntri, xyz));
     PetscCall(PetscFree(xyz));
-    PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path));
+    PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path, 1.0));
     PetscCall(SphBodySetDensity(&b, 1.0));
     PetscCall(CheckMass(files[f], &b, 1.0, com, J, 1e-12, &worst));
     PetscCheck(VecErr(b.x, com, 1) == 0 && b.q[0] == 1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: a mesh body should start where the file puts it, unrotated", files[f]);
@@ -270,7 +270,7 @@ static PetscErrorCode Spheres(void)
       /* per comm size, so that the 1- and 2-rank tests may run at once */
       PetscCall(PetscSNPrintf(path, sizeof(path), "body_icosphere%d_%s_np%d.stl", (int)level, fmt ? "binary" : "ascii", size));
       PetscCall(SphSTLWrite(PETSC_COMM_WORLD, path, fmt ? PETSC_TRUE : PETSC_FALSE, ntri, xyz));
-      PetscCall(SphBodySetSTL(&c, PETSC_COMM_WORLD, path));
+      PetscCall(SphBodySetSTL(&c, PETSC_COMM_WORLD, path, 1.0));
       PetscCall(SphBodySetDensity(&c, 1.0));
       d = PetscMax(RelErr(c.volume, b.volume), TensorErr(c.J, b.J));
       if (fmt) bin_diff = PetscMax(bin_diff, d);
@@ -280,7 +280,7 @@ static PetscErrorCode Spheres(void)
     if (level == 2) { /* the stored fixtures, from an independent generator */
       for (int fmt = 0; fmt < 2; fmt++) {
         PetscCall(PetscSNPrintf(path, sizeof(path), "%s/icosphere2_%s.stl", data_dir, fmt ? "binary" : "ascii"));
-        PetscCall(SphBodySetSTL(&c, PETSC_COMM_WORLD, path));
+        PetscCall(SphBodySetSTL(&c, PETSC_COMM_WORLD, path, 1.0));
         PetscCall(SphBodySetDensity(&c, 1.0));
         fix_diff = PetscMax(fix_diff, PetscMax(RelErr(c.volume, b.volume), TensorErr(c.J, b.J)));
       }
@@ -339,7 +339,7 @@ static PetscErrorCode RotatedBox(void)
     }
   PetscCall(PetscSNPrintf(path, sizeof(path), "body_rotated_box_np%d.stl", size));
   PetscCall(SphSTLWrite(PETSC_COMM_WORLD, path, PETSC_FALSE, 12, xyz));
-  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path));
+  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path, 1.0));
   PetscCall(SphBodySetDensity(&b, 1.0));
   ec = VecErr(b.origin, c0, 10.5);
   eJ = TensorErr(b.J, Jw);

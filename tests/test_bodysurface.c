@@ -320,7 +320,7 @@ static PetscErrorCode Mesh(const char *file, const char *what, const PetscReal s
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/%s", data_dir, file));
   PetscCall(PetscMemzero(&b, sizeof(b)));
-  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path));
+  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path, 1.0));
   for (int k = 0; k < 2; k++) {
     PetscInt   n;
     PetscReal *x, rv = 0;
@@ -415,7 +415,7 @@ static PetscErrorCode Failures(void)
   PetscCall(SphBodySetCylinder(&b, 0.2, 0.7));
   PetscCall(ExpectFailure(&b, 0.5, "0.5 m", "smallest dimension 0.4 m"));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/box_ascii.stl", data_dir));
-  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path));
+  PetscCall(SphBodySetSTL(&b, PETSC_COMM_WORLD, path, 1.0));
   PetscCall(ExpectFailure(&b, 0.6, "0.6 m", "smallest extent 0.5 m"));
   PetscCall(SphBodyDestroy(&b));
   PetscFunctionReturn(0);

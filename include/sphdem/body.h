@@ -65,8 +65,8 @@ PETSC_EXTERN PetscErrorCode SphBodySetCylinder(SphBody *, PetscReal radius, Pets
    point inward is turned outward (its signed volume is negative). The body starts where the mesh
    lies: x = its centre of mass in the mesh's coordinates. Errors if not closed or of no volume. */
 PETSC_EXTERN PetscErrorCode SphBodySetMesh(SphBody *, PetscInt ntri, const PetscReal xyz[]);
-/* SphSTLRead then SphBodySetMesh; collective on comm. */
-PETSC_EXTERN PetscErrorCode SphBodySetSTL(SphBody *, MPI_Comm, const char path[]);
+/* SphSTLRead, coordinates times scale (the file's unit in m), then SphBodySetMesh; collective. */
+PETSC_EXTERN PetscErrorCode SphBodySetSTL(SphBody *, MPI_Comm, const char path[], PetscReal scale);
 /* Mass from density or density from mass; the inertia follows. Keeps w (L is recomputed). */
 PETSC_EXTERN PetscErrorCode SphBodySetDensity(SphBody *, PetscReal density);
 PETSC_EXTERN PetscErrorCode SphBodySetMass(SphBody *, PetscReal mass);
