@@ -34,7 +34,7 @@ static PetscErrorCode DomainSetUpMap(SphDomain *dom, SphGrid *g, SphHalo *halo)
   PetscCall(PetscFree3(dom->lidx, dom->ocell, dom->hist));
   dom->nocell = 0;
   for (PetscInt c = 0; c < g->ncells; c++) if (g->owner[c] == g->rank) dom->nocell++;
-  PetscCall(PetscMalloc3(g->ncells, &dom->lidx, dom->nocell + 1, &dom->ocell, dom->nocell + 1, &dom->hist));
+  PetscCall(PetscMalloc3(g->ncells, &dom->lidx, dom->nocell + 1, &dom->ocell, 2 * dom->nocell + 1, &dom->hist));
   dom->nocell = 0;
   for (PetscInt c = 0; c < g->ncells; c++) {
     dom->lidx[c] = -1;
@@ -200,18 +200,28 @@ PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, Sph
   }
   PetscCall(PetscLogEventEnd(SPH_Migrate, 0, 0, 0, 0));
 
-  /* Counting sort of the owned particles by cell (cells ascending), so neighbours sit together. */
+  /* Counting sort of the owned particles by cell (cells ascending), so neighbours sit together, and
+     within a cell the fluid first: a boundary particle pairs with fluid only, so the sweep reads
+     just the fluid part of each neighbour cell for it. Key 2 (cell slot) + (not fluid). */
   PetscCall(PetscLogEventBegin(SPH_Sort, 0, 0, 0, 0));
   PetscCall(SphParticlesGetLocalSize(ps, &n));
-  PetscCall(PetscArrayzero(dom->hist, dom->nocell + 1));
-  for (PetscInt i = 0; i < n; i++) {
-    const PetscInt k = dom->lidx[dom->cell[i]];
-    dom->hist[k + 1]++;
-    if (i && k < dom->lidx[dom->cell[i - 1]]) sorted = PETSC_FALSE;
+  PetscCall(PetscArrayzero(dom->hist, 2 * dom->nocell + 1));
+  PetscCall(SphParticlesGetFields(ps, &f));
+  {
+    PetscInt prev = -1;
+    for (PetscInt i = 0; i < n; i++) {
+      const PetscInt k = 2 * dom->lidx[dom->cell[i]] + (f.kind[i] != SPH_KIND_FLUID);
+      dom->hist[k + 1]++;
+      if (k < prev) sorted = PETSC_FALSE;
+      prev = k;
+    }
   }
   if (!sorted) {
-    for (PetscInt k = 0; k < dom->nocell; k++) dom->hist[k + 1] += dom->hist[k];
-    for (PetscInt i = 0; i < n; i++) dom->work[dom->hist[dom->lidx[dom->cell[i]]]++] = i;
+    for (PetscInt k = 0; k < 2 * dom->nocell; k++) dom->hist[k + 1] += dom->hist[k];
+    for (PetscInt i = 0; i < n; i++) dom->work[dom->hist[2 * dom->lidx[dom->cell[i]] + (f.kind[i] != SPH_KIND_FLUID)]++] = i;
+  }
+  PetscCall(SphParticlesRestoreFields(ps, &f));
+  if (!sorted) {
     PetscCall(SphParticlesPermute(ps, dom->work));
     for (PetscInt i = 0; i < n; i++) dom->work[i] = dom->cell[dom->work[i]];
     PetscCall(PetscArraycpy(dom->cell, dom->work, n));

@@ -85,7 +85,7 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     fl->cap[s] = 0;
   }
   PetscCall(PetscFree2(fl->jl, fl->mk));
-  PetscCall(PetscFree(fl->wet));
+  PetscCall(PetscFree(fl->nfl));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
 }
@@ -234,41 +234,48 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
 }
 
 /* Every cell A visits itself and the forward half of its neighbours, as 5 runs of cells along x:
-   (+1,0,0), (-1..1,+1,0) and (-1..1,dy,+1) for dy = -1, 0, 1. Cells of a run that hold consecutive
-   ranges of the same set are swept as one range. Ghost cells pair only with owned cells. */
-static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, int *mk, const unsigned char *wet, PetscReal *mumax, PetscLogDouble *npairs)
+   (+1,0,0), (-1..1,+1,0) and (-1..1,dy,+1) for dy = -1, 0, 1. A cell holds its fluid first
+   (domain.c), so its fluid part is [start, start + nfl): A's fluid pairs with everything in the run,
+   A's boundary particles with the fluid parts only (two boundary particles exchange nothing).
+   Cells of a run whose ranges of one set follow each other are swept as one range. Ghost cells
+   pair only with owned cells. */
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, int *mk, const PetscInt *nfl, PetscReal *mumax, PetscLogDouble *npairs)
 {
   const PetscInt Nx = g->N[0], Nxy = g->N[0] * g->N[1];
   PetscInt       np = 0;
   for (PetscInt a = 0; a < g->nactive; a++) {
     const PetscInt cA = g->active[a];
     const int      sA = a < g->nactive_owned ? 0 : 1;
-    const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA];
-    const int      wA = wet[cA];
+    const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA], af = a0 + nfl[cA];
     const PetscInt run0[5] = {cA + 1, cA + Nx - 1, cA + Nxy - Nx - 1, cA + Nxy - 1, cA + Nxy + Nx - 1};
     const PetscInt runlen[5] = {1, 3, 3, 3, 3};
-    if (!sA && wA) CellPair(C, KT, FL, &set[0], &out[0], a0, a1, &set[0], &out[0], a0, a1, 1, jl, mk, mumax, &np);
+    if (!sA && af > a0) CellPair(C, KT, FL, &set[0], &out[0], a0, af, &set[0], &out[0], a0, a1, 1, jl, mk, mumax, &np);
     for (int r = 0; r < 5; r++) {
-      PetscInt seg_set = -1, b0 = 0, b1 = 0;
-      for (PetscInt c = run0[r]; c < run0[r] + runlen[r]; c++) {
-        const PetscInt n = g->count[c];
-        if (!n || !(wA | wet[c])) continue; /* two cells of walls only: nothing to exchange */
-        const int sB = g->owner[c] == g->rank ? 0 : 1;
-        if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
-        const PetscInt s0 = g->start[c];
-        if (sB == seg_set && s0 == b1) { b1 += n; continue; }
-        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
-        seg_set = sB; b0 = s0; b1 = s0 + n;
+      for (int part = 0; part < 2; part++) {
+        /* part 0: A's fluid against whole cells; part 1: A's boundary particles against fluid parts */
+        const PetscInt i0 = part ? af : a0, i1 = part ? a1 : af;
+        PetscInt       seg_set = -1, b0 = 0, b1 = 0;
+        if (i0 == i1) continue;
+        for (PetscInt c = run0[r]; c < run0[r] + runlen[r]; c++) {
+          const PetscInt n = part ? nfl[c] : g->count[c];
+          if (!n) continue;
+          const int sB = g->owner[c] == g->rank ? 0 : 1;
+          if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
+          const PetscInt s0 = g->start[c];
+          if (sB == seg_set && s0 == b1) { b1 += n; continue; }
+          if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
+          seg_set = sB; b0 = s0; b1 = s0 + n;
+        }
+        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
       }
-      if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], a0, a1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
     }
   }
   *npairs += (PetscLogDouble)np;
 }
 
-typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const unsigned char *, PetscReal *, PetscLogDouble *);
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const PetscInt *, PetscReal *, PetscLogDouble *);
 #define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const unsigned char *wet, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, wet, mu, np); }
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, nfl, mu, np); }
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
@@ -354,20 +361,22 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       PetscCall(PetscMalloc2(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk));
     }
   }
-  /* cells that hold fluid: a cell of walls only pairs with wet cells alone (walls skip walls) */
+  /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
+     Cells that are not active keep 0 (padding and empty cells are never active). */
   if (fl->wetcap < g->ncells) {
-    PetscCall(PetscFree(fl->wet));
+    PetscCall(PetscFree(fl->nfl));
     fl->wetcap = g->ncells;
-    PetscCall(PetscCalloc1(fl->wetcap, &fl->wet));
+    PetscCall(PetscCalloc1(fl->wetcap, &fl->nfl));
   }
   for (PetscInt a = 0; a < g->nactive; a++) {
-    const PetscInt   c = g->active[a], s = a < g->nactive_owned ? 0 : 1;
-    const PetscInt  *k = set[s].kind + g->start[c];
-    unsigned char    w = 0;
-    for (PetscInt i = 0; i < g->count[c]; i++) w |= (k[i] == SPH_KIND_FLUID);
-    fl->wet[c] = w;
+    const PetscInt  c = g->active[a], s = a < g->nactive_owned ? 0 : 1;
+    const PetscInt *k = set[s].kind + g->start[c];
+    PetscInt        m = 0;
+    while (m < g->count[c] && k[m] == SPH_KIND_FLUID) m++;
+    fl->nfl[c] = m;
   }
-  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->wet, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, &fl->mumax, &fl->npairs);
+  for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));

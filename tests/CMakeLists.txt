@@ -2,7 +2,7 @@
 # Every module adds its tests in its own tests/<name>.cmake, included here.
 find_program(SPHDEM_PYTHON NAMES python3 REQUIRED)
 set(SPHDEM_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe)
-set(SPHDEM_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
+set(SPHDEM_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
 
 add_library(sphdemtestutil STATIC testutil.c)
 target_link_libraries(sphdemtestutil PUBLIC sphdemlib)

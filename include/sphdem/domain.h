@@ -13,7 +13,7 @@ typedef struct {
   PetscInt  cap;
   PetscInt *lidx;          /* [ncells] position of an owned cell in ocell, or -1 */
   PetscInt *ocell, nocell; /* owned cells, ascending */
-  PetscInt *hist;          /* [nocell + 1] */
+  PetscInt *hist;          /* [2 nocell + 1]: the sort's histogram of (cell, fluid or not) */
   PetscInt  nremoved;      /* particles that left the domain, all ranks, since the start */
   PetscInt  nmigrations, nsorts;
   PetscBool decomposed;

@@ -43,7 +43,7 @@ typedef struct {
   PetscInt         cap[2];
   PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */
   int             *mk;         /* filter mask scratch */
-  unsigned char   *wet;        /* [ncells] the cell holds fluid (valid for active cells) */
+  PetscInt        *nfl;        /* [ncells] fluid particles of each cell, the first of its range (0 off the active cells) */
   PetscInt         wetcap;
   /* statistics of the last sweep (this rank) */
   PetscReal        mumax;  /* max |h v_ab . r_ab / (r^2 + eta^2)| for the acoustic limit */
