@@ -47,3 +47,13 @@ sphdem_scene_run(bodies_float np2 2 600 -options_file ${SPHDEM_SCENES}/bodies_fl
 add_test(NAME scene_bodies_float_check COMMAND ${SPHDEM_PYTHON} ${chk} float ${SPHDEM_SCENE_OUT}/scene_bodies_float/np2
          --dp 0.0125 --mass 0.5859375 --tank-area 0.0625 --body-area 0.015625 --height 0.075 --tol 0.25)
 set_tests_properties(scene_bodies_float_check PROPERTIES FIXTURES_REQUIRED scene_bodies_float TIMEOUT 60)
+
+# Bad body options on 2 ranks (tests/check_fails.py: non-zero exit, the message on the ranks, no hang).
+set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
+sphdem_scene_bad(body_shape "Unknown option foo for -body0_shape" ${tiny} -body_count 1 -body0_shape foo)
+sphdem_scene_bad(body_no_mass "Give exactly one of -body0_density and -body0_mass" ${tiny} -body_count 1 -body0_radius 0.005)
+sphdem_scene_bad(body_restitution "-body0_restitution must be in \\(0, 1\\]" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_restitution 2)
+sphdem_scene_bad(body_stl_missing "cannot open STL file" ${tiny} -body_count 1 -body0_shape mesh -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/no_such.stl -body0_density 500)
+sphdem_scene_bad(body_outside_tank "Body 0 .*-body0_position.* reaches .* into the tank" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 5,5,5)
+sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
+sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
