@@ -9,12 +9,16 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   ts->cfl       = 0.2;
   ts->monitor   = 100;
   ts->contact_steps = 50;
+  ts->guard_density = 0.3;
+  ts->guard_speed   = 1.0;
   PetscOptionsBegin(comm, NULL, "Time stepping options", NULL);
   PetscCall(PetscOptionsReal("-ts_max_time", "Simulated time to reach [s]", "SphTSSetFromOptions", ts->max_time, &ts->max_time, NULL));
   PetscCall(PetscOptionsInt("-ts_max_steps", "Largest number of steps [-]", "SphTSSetFromOptions", ts->max_steps, &ts->max_steps, NULL));
   PetscCall(PetscOptionsReal("-ts_dt", "Fixed time step [s] (default: adaptive, from -ts_cfl)", "SphTSSetFromOptions", ts->dt_fixed, &ts->dt_fixed, NULL));
   PetscCall(PetscOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
   PetscCall(PetscOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphTSSetFromOptions", ts->contact_steps, &ts->contact_steps, NULL));
+  PetscCall(PetscOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphTSSetFromOptions", ts->guard_density, &ts->guard_density, NULL));
+  PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-]", "SphTSSetFromOptions", ts->guard_speed, &ts->guard_speed, NULL));
   PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
   PetscOptionsEnd();
   PetscCheck(ts->max_time > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_time must be positive [s], got %g", (double)ts->max_time);
@@ -22,6 +26,8 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   PetscCheck(ts->dt_fixed >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt must be positive [s] (or left out for an adaptive step), got %g", (double)ts->dt_fixed);
   PetscCheck(ts->cfl > 0 && ts->cfl <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_cfl must be in (0, 1], got %g", (double)ts->cfl);
   PetscCheck(ts->contact_steps >= 4, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_contact_steps must be >= 4 (a contact needs several steps to be resolved), got %g", (double)ts->contact_steps);
+  PetscCheck(ts->guard_density > 0 && ts->guard_density < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_guard_density must be in (0, 1), got %g", (double)ts->guard_density);
+  PetscCheck(ts->guard_speed > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_guard_speed must be positive, got %g", (double)ts->guard_speed);
   PetscCheck(ts->monitor >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_monitor_interval must be >= 0, got %" PetscInt_FMT, ts->monitor);
   PetscFunctionReturn(0);
 }
@@ -73,6 +79,7 @@ static PetscErrorCode MoveBodies(SphSim *sim, SphFields *f, PetscReal dt, PetscB
     if (predict) PetscCall(SphBodyPredict(&bs->b[k], dt, &bs->F[3 * k], &bs->T[3 * k]));
     else PetscCall(SphBodyCorrect(&bs->b[k], dt, &bs->F[3 * k], &bs->T[3 * k]));
     /* the state is replicated, so every rank stops here together */
+    PetscCheck(!sim->has_fluid || b->v[0] * b->v[0] + b->v[1] * b->v[1] + b->v[2] * b->v[2] <= PetscSqr(sim->ts.guard_speed * sim->fluid.c0), sim->comm, PETSC_ERR_NOT_CONVERGED, "Body %" PetscInt_FMT " moves at %g m/s, above %g c0, at step %" PetscInt_FMT ", t = %g s (force %g %g %g N): reduce -ts_dt or raise -ts_contact_steps", k, (double)PetscSqrtReal(b->v[0] * b->v[0] + b->v[1] * b->v[1] + b->v[2] * b->v[2]), (double)sim->ts.guard_speed, sim->ts.step, (double)sim->ts.t, (double)bs->F[3 * k], (double)bs->F[3 * k + 1], (double)bs->F[3 * k + 2]);
     PetscCheck(PetscIsNormalReal(b->x[0] + b->x[1] + b->x[2] + b->v[0] + b->v[1] + b->v[2] + b->w[0] + b->w[1] + b->w[2] + 1.0), sim->comm, PETSC_ERR_NOT_CONVERGED, "Body %" PetscInt_FMT " became non-finite at step %" PetscInt_FMT ", t = %g s (force %g %g %g N): reduce -ts_dt or raise -ts_contact_steps", k, sim->ts.step, (double)sim->ts.t, (double)bs->F[3 * k], (double)bs->F[3 * k + 1], (double)bs->F[3 * k + 2]);
   }
   PetscCall(SphBodiesPlaceParticles(bs, f));
@@ -118,11 +125,13 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 }
 
 /* Returns the largest |a| over fluid particles and the number of non-finite or non-positive states. */
-static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscReal *amax, PetscInt *nbad, PetscInt64 *badid)
+static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscReal *amax, PetscInt *nbad, PetscInt64 *badid, char why[], size_t whylen)
 {
   const SphFluid  *fl = &sim->fluid;
   const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
   const PetscReal  h = 0.5 * dt;
+  const PetscReal  rlo = fl->rho0 * (1 - sim->ts.guard_density), rhi = fl->rho0 * (1 + sim->ts.guard_density);
+  const PetscReal  v2max = PetscSqr(sim->ts.guard_speed * fl->c0);
   PetscReal        a2max = 0;
   PetscInt         bad = 0;
 
@@ -148,9 +157,19 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
         a2 += ad * ad;
       }
       a2max = PetscMax(a2max, a2);
-      if (!(f->rho[i] > 0 && PetscIsNormalReal(f->x[3 * i] + f->x[3 * i + 1] + f->x[3 * i + 2] + 1.0) && PetscIsNormalReal(a2 + 1.0))) {
-        if (!bad) *badid = f->id[i];
-        bad++;
+      {
+        /* the guard: non-finite, or a runaway (density or speed outside physical bounds) */
+        const PetscReal *x = &f->x[3 * i], *v = &f->v[3 * i], v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        const PetscBool  finite = (PetscBool)(PetscIsNormalReal(x[0] + x[1] + x[2] + 1.0) && PetscIsNormalReal(a2 + v2 + 1.0) && PetscIsNormalReal(f->rho[i]));
+        if (!finite || f->rho[i] < rlo || f->rho[i] > rhi || v2 > v2max) {
+          if (!bad) {
+            *badid = f->id[i];
+            if (!finite) PetscCall(PetscSNPrintf(why, whylen, "non-finite state at (%g, %g, %g) m", (double)x[0], (double)x[1], (double)x[2]));
+            else if (v2 > v2max) PetscCall(PetscSNPrintf(why, whylen, "speed %g m/s above %g c0 at (%g, %g, %g) m", (double)PetscSqrtReal(v2), (double)sim->ts.guard_speed, (double)x[0], (double)x[1], (double)x[2]));
+            else PetscCall(PetscSNPrintf(why, whylen, "density %g kg/m^3 outside rho0 (1 +- %g) at (%g, %g, %g) m", (double)f->rho[i], (double)sim->ts.guard_density, (double)x[0], (double)x[1], (double)x[2]));
+          }
+          bad++;
+        }
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
     f->p[i] = SphFluidPressure(fl, f->rho[i]);
@@ -235,6 +254,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
   PetscReal  amax, dtloc, dtglob, last_out = -1;
   PetscInt   nbad = 0, N;
   PetscInt64 badid = -1;
+  char       why[256] = "";
 
   PetscFunctionBeginUser;
   ts->t = 0;
@@ -270,16 +290,23 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, sim->comm));
     PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
     if (dtglob < 0) {
-      if (nbad) PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) with a non-finite or non-positive state, first id %lld\n", sim->rank, nbad, (long long)badid));
+      if (nbad) PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) failed the guard at step %" PetscInt_FMT ", t = %g s; first: particle %lld, %s\n", sim->rank, nbad, ts->step, (double)ts->t, (long long)badid, why));
       PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-      SETERRQ(sim->comm, PETSC_ERR_NOT_CONVERGED, "The state became non-finite at step %" PetscInt_FMT ", t = %g s (see the particle ids above); reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t);
+      /* every rank is here (the flag travelled in the time-step reduction): write the state for
+         inspection (the regular output before it is the last good state), then stop */
+      PetscCall(WriteOutput(sim));
+      PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
+      PetscCall(SphBodyIOFlush(&sim->bodyio));
+      SETERRQ(sim->comm, PETSC_ERR_NOT_CONVERGED, "The run failed its guard at step %" PetscInt_FMT ", t = %g s (the particle and the reason are above; the failed state is the last particle file): reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t);
     }
     ts->dt_stable = dtglob;
     if (ts->dt_fixed > 0) {
       ts->dt = ts->dt_fixed;
       if (ts->dt > ts->dt_stable / ts->cfl) {
         PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (acoustic, force and viscous limits at CFL 1, contact duration / %g) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), (double)(ts->contact_steps * ts->cfl), ts->step);
+        char what[128] = "acoustic, force and viscous limits at CFL 1";
+        if (sim->bodies.n) PetscCall(PetscSNPrintf(what, sizeof(what), "acoustic, force, viscous limits at CFL 1 and contact duration / %g", (double)(ts->contact_steps * ts->cfl)));
+        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (%s) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), what, ts->step);
       }
       if (ts->dt > ts->dt_stable && !ts->warned_dt) {
         PetscCall(PetscPrintf(sim->comm, "Warning: -ts_dt %g s exceeds the CFL %g step %g s at step %" PetscInt_FMT "\n", (double)ts->dt, (double)ts->cfl, (double)ts->dt_stable, ts->step));
@@ -289,7 +316,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     if (ts->t + ts->dt > ts->max_time) ts->dt = PetscMax(ts->max_time - ts->t, 1e-3 * ts->dt);
     PetscCall(Predictor(sim, &f, ts->dt));
     PetscCall(Rates(sim, &f, PETSC_FALSE, 0.5 * ts->dt));
-    PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid));
+    PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid, why, sizeof(why)));
     if (sim->bodies.n) PetscCall(SphCouplingCommit(&sim->coupling));
     ts->t += ts->dt;
     ts->step++;

@@ -14,6 +14,8 @@ typedef struct {
   PetscReal cfl;            /* -ts_cfl */
   PetscInt  monitor;        /* -ts_monitor_interval [steps] (0: none) */
   PetscReal contact_steps;  /* -ts_contact_steps: steps per contact duration */
+  PetscReal guard_density;  /* -ts_guard_density: allowed |rho / rho0 - 1| of a fluid particle */
+  PetscReal guard_speed;    /* -ts_guard_speed: allowed speed over c0 */
   /* state */
   PetscReal t, dt, dt_stable;
   PetscInt  step;
