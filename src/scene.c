@@ -148,14 +148,24 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-/* Depth below the free surface for the hydrostatic start: the highest top of the fluid blocks whose
-   footprint (widened by `widen` for wall particles beside the water) contains the point. */
+/* The free surface of a fluid block as its particles make it: the top of its highest lattice layer,
+   anchor + (i1 + 1) dp, not the block's nominal top (131 mm of water at dp = 5 mm is 26 layers,
+   130 mm: starting from the nominal top would put 1 mm of pressure too much everywhere). */
+static PetscReal LatticeTop(const SphScene *sc, const PetscReal *B)
+{
+  PetscInt i0, i1;
+  LatticeRange(sc->anchor[2], sc->dp, B[2], B[5], &i0, &i1);
+  return sc->anchor[2] + (i1 + 1) * sc->dp;
+}
+
+/* Depth below the free surface for the hydrostatic start: the highest lattice top of the fluid
+   blocks whose footprint (widened by `widen` for wall particles beside the water) contains the point. */
 static PetscReal Depth(const SphScene *sc, const PetscReal x[3], PetscReal widen)
 {
   PetscReal top = -PETSC_MAX_REAL;
   for (PetscInt b = 0; b < sc->nfluid; b++) {
     const PetscReal *B = &sc->fluid[6 * b];
-    if (x[0] >= B[0] - widen && x[0] < B[3] + widen && x[1] >= B[1] - widen && x[1] < B[4] + widen) top = PetscMax(top, B[5]);
+    if (x[0] >= B[0] - widen && x[0] < B[3] + widen && x[1] >= B[1] - widen && x[1] < B[4] + widen) top = PetscMax(top, LatticeTop(sc, B));
   }
   return top == -PETSC_MAX_REAL ? 0.0 : top - x[2];
 }

@@ -5,7 +5,7 @@ Fluid particles of the last output are averaged in horizontal layers one dp thic
 layer is |p_layer - rho0 g (H - z)| / (rho0 g (H - z)). Pass criteria (issue 2): within 2 % over the
 lower 90 % of the depth, largest speed below 1 % of sqrt(g H), no particle outside the tank.
 
-usage: plot_pressure.py OUT_DIR [--H 0.131] [--dp 0.005] [--tank 0.15,0.14,0.14] [--png F] [--check]
+usage: plot_pressure.py OUT_DIR [--H (from the particles)] [--dp 0.005] [--tank 0.15,0.14,0.14] [--png F] [--check]
 """
 import argparse
 import os
@@ -20,7 +20,8 @@ import sphio  # noqa: E402
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out_dir")
-    ap.add_argument("--H", type=float, default=0.131)
+    ap.add_argument("--H", type=float, default=None,
+                    help="water depth [m] (default: what the particles fill, top fluid layer + dp/2 at the start)")
     ap.add_argument("--dp", type=float, default=0.005)
     ap.add_argument("--rho0", type=float, default=1000.0)
     ap.add_argument("--g", type=float, default=9.81)
@@ -32,6 +33,10 @@ def main():
     a = ap.parse_args()
     files = sphio.particle_files(a.out_dir)
     first, last = sphio.read_step(files[0]), sphio.read_step(files[-1])
+    if a.H is None:
+        # the depth the lattice fills (131 mm of water at dp = 5 mm is 26 layers: 130 mm)
+        a.H = first["position"][first["kind"] == sphio.KIND_FLUID][:, 2].max() + 0.5 * a.dp
+        print(f"water depth H = {a.H:.5f} m (top fluid layer + dp/2 at the start)")
     fl = last["kind"] == sphio.KIND_FLUID
     x, v, p = last["position"][fl], last["velocity"][fl], last["pressure"][fl]
     tank = np.array([float(s) for s in a.tank.split(",")])
