@@ -2,16 +2,24 @@
 #include <sphdem/log.h>
 #include <stdlib.h>
 
-/* The packed buffer: buf[0] holds the length of the summed part (the same on every rank), so the
-   operation needs no global state; entries [1, nsum) are added, [nsum, len) take the maximum. */
+/* The packed buffer travels as ONE element of a contiguous datatype of its whole length, so that no
+   MPI implementation can split it into segments (ring and pipelined allreduce algorithms do split a
+   long count); buf[0] holds the length of the summed part (the same on every rank), so the operation
+   needs no global state: entries [1, nsum) are added, [nsum, n) take the maximum. */
 static void MPIAPI SumThenMax(void *in, void *inout, int *len, MPI_Datatype *type)
 {
-  const PetscReal *a = (const PetscReal *)in;
-  PetscReal       *b = (PetscReal *)inout;
-  const int        nsum = (int)b[0];
-  (void)type;
-  for (int i = 1; i < nsum; i++) b[i] += a[i];
-  for (int i = nsum; i < *len; i++) b[i] = PetscMax(a[i], b[i]);
+  int size = 0;
+  MPI_Type_size(*type, &size);
+  {
+    const int rec = size / (int)sizeof(PetscReal);
+    for (int e = 0; e < *len; e++) {
+      const PetscReal *a = (const PetscReal *)in + (size_t)e * rec;
+      PetscReal       *b = (PetscReal *)inout + (size_t)e * rec;
+      const int        nsum = (int)b[0];
+      for (int i = 1; i < nsum; i++) b[i] += a[i];
+      for (int i = nsum; i < rec; i++) b[i] = PetscMax(a[i], b[i]);
+    }
+  }
 }
 
 PetscErrorCode SphCouplingSetFromOptions(SphCoupling *c, MPI_Comm comm)
@@ -61,6 +69,8 @@ PetscErrorCode SphCouplingDestroy(SphCoupling *c)
 {
   PetscFunctionBeginUser;
   if (c->op != MPI_OP_NULL && c->op) PetscCallMPI(MPI_Op_free(&c->op));
+  if (c->typelen) PetscCallMPI(MPI_Type_free(&c->type));
+  c->typelen = 0;
   PetscCall(SphContactDestroy(&c->contact));
   PetscCall(SphWallsDestroy(&c->walls));
   PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
@@ -124,13 +134,23 @@ PetscErrorCode SphCouplingCommit(SphCoupling *c)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode PatchReserve(SphCoupling *c, PetscInt n)
+/* Room for n candidate patches, keeping the first `keep` (the list grows while it is built). */
+static PetscErrorCode PatchReserve(SphCoupling *c, PetscInt n, PetscInt keep)
 {
+  PetscInt   *pa, *pb, cap;
+  PetscInt64 *pkey;
+
   PetscFunctionBeginUser;
   if (n <= c->patchcap) PetscFunctionReturn(0);
+  cap = 2 * n + 16;
+  PetscCall(PetscMalloc3(cap, &pa, cap, &pb, cap, &pkey));
+  if (keep) {
+    PetscCall(PetscArraycpy(pa, c->pa, keep));
+    PetscCall(PetscArraycpy(pb, c->pb, keep));
+    PetscCall(PetscArraycpy(pkey, c->pkey, keep));
+  }
   PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
-  c->patchcap = 2 * n + 16;
-  PetscCall(PetscMalloc3(c->patchcap, &c->pa, c->patchcap, &c->pb, c->patchcap, &c->pkey));
+  c->pa = pa; c->pb = pb; c->pkey = pkey; c->patchcap = cap;
   PetscFunctionReturn(0);
 }
 
@@ -151,7 +171,7 @@ static PetscErrorCode FindCandidates(SphCoupling *c, const SphBodies *bs)
     for (PetscInt w = 0; w < nw; w++)
       /* surface points touch a wall at their true position (offset 0, contact.h) */
       if (WallInReach(c, bs, a, w, 0.0)) {
-        PetscCall(PatchReserve(c, n + 1));
+        PetscCall(PatchReserve(c, n + 1, n));
         c->pa[n] = a; c->pb[n] = nb + w; c->pkey[n] = SphPatchKey(a, nb + w); n++;
         nwc++;
       }
@@ -163,7 +183,7 @@ static PetscErrorCode FindCandidates(SphCoupling *c, const SphBodies *bs)
       const PetscReal *xa = bs->b[a].x, *xb = bs->b[b].x, R = bs->rbound[a] + bs->rbound[b] + reach;
       const PetscReal  dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
       if (dx * dx + dy * dy + dz * dz > R * R) continue;
-      PetscCall(PatchReserve(c, n + 1));
+      PetscCall(PatchReserve(c, n + 1, n));
       c->pa[n] = a; c->pb[n] = b; c->pkey[n] = SphPatchKey(a, b); n++;
       c->bb[a] = c->bb[b] = PETSC_TRUE;
     }
@@ -352,7 +372,13 @@ PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields 
     PetscCall(PetscLogEventEnd(SPH_ContactSearch, 0, 0, 0, 0));
   }
   PetscCall(PetscLogEventBegin(SPH_BodyReduce, 0, 0, 0, 0));
-  PetscCallMPI(MPI_Allreduce(c->buf, c->rbuf, (PetscMPIInt)len, MPIU_REAL, c->op, c->comm));
+  if (len != c->typelen) { /* the candidate patches changed: a datatype of the new length */
+    if (c->typelen) PetscCallMPI(MPI_Type_free(&c->type));
+    PetscCallMPI(MPI_Type_contiguous((PetscMPIInt)len, MPIU_REAL, &c->type));
+    PetscCallMPI(MPI_Type_commit(&c->type));
+    c->typelen = len;
+  }
+  PetscCallMPI(MPI_Allreduce(c->buf, c->rbuf, 1, c->type, c->op, c->comm));
   PetscCall(PetscLogEventEnd(SPH_BodyReduce, 0, 0, 0, 0));
   ff  = c->rbuf + 1;
   sum = ff + 6 * nb;

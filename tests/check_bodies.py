@@ -7,6 +7,7 @@ exits non-zero with the measured value when it fails.
   rolling DIR [DIR2]     sliding sphere turns to rolling at 5/7 v0; DIR2: another rank count, same
   rest    DIR            box settles at the static overlap M g / kn: no drift, no growing jitter
   float   DIR            box floating in water: heave settles at the draft of the run's own water
+  many    DIR            twenty spheres colliding in a box: finite, inside, none inside another
   agree   DIR DIR2       two runs give the same body trajectories
 """
 import argparse
@@ -139,6 +140,27 @@ def float_(d, a):
     check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
 
 
+def many(d, R, lo, hi):
+    """Many spheres colliding in a box: every state finite, every centre at least R/2 inside each
+    wall and every pair of centres at least 1.5 R apart (none passes into another), at every row."""
+    B = read(d)
+    ks = sorted(B)
+    t = col(B[ks[0]], "t")
+    X = np.stack([np.stack([col(B[k], c) for c in ("x", "y", "z")], axis=1) for k in ks])  # [body, row, 3]
+    print(f"many: {len(ks)} bodies, {len(t)} rows to t = {t[-1]:.3f} s")
+    check("non-finite values", float(np.count_nonzero(~np.isfinite(X))), 0, 0)
+    inside = np.minimum(X - np.array(lo), np.array([hi[0], hi[1], 1e9]) - X).min()
+    check("smallest centre distance to a wall / R", inside / R, 0.5, 1e9)
+    dmin = np.inf
+    for i in range(len(ks)):
+        for j in range(i + 1, len(ks)):
+            dmin = min(dmin, np.sqrt(((X[i] - X[j]) ** 2).sum(axis=1)).min())
+    check("smallest centre distance of two bodies / R", dmin / R, 1.5, 1e9)
+    v = np.stack([np.stack([col(B[k], c) for c in ("vx", "vy", "vz")], axis=1) for k in ks])
+    sp = np.sqrt((v ** 2).sum(axis=2))
+    check("largest speed at the end / at the start (energy not created)", sp[:, -1].max() / sp[:, 0].max(), 0, 1.0)
+
+
 def agree(d1, d2, rtol):
     A, B = read(d1), read(d2)
     if sorted(A) != sorted(B):
@@ -158,7 +180,7 @@ def agree(d1, d2, rtol):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "agree"])
+    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "many", "agree"])
     p.add_argument("dirs", nargs="+")
     p.add_argument("--restitution", type=float, default=0.5)
     p.add_argument("--dp", type=float, help="float: particle spacing [m]")
@@ -175,6 +197,8 @@ def main():
         rolling(a.dirs[0], a.dirs[1] if len(a.dirs) > 1 else None)
     elif a.case == "rest":
         rest(a.dirs[0])
+    elif a.case == "many":
+        many(a.dirs[0], 0.025, (0, 0, 0), (0.3, 0.2))
     elif a.case == "float":
         float_(a.dirs[0], a)
     else:

@@ -15,6 +15,8 @@
 typedef struct {
   MPI_Comm    comm;
   MPI_Op      op;          /* sum over the first part of the buffer, max over the rest */
+  MPI_Datatype type;       /* the whole buffer as one element (never split by MPI) */
+  PetscInt    typelen;     /* its length in reals (0: none yet) */
   SphContact  contact;     /* law, materials and the patch history */
   SphWalls    walls;       /* tank faces and obstacles as exact surfaces */
   PetscReal   reach;       /* contact distance between two surface spheres [m] */
