@@ -112,8 +112,16 @@ def main():
 
     b = bodies.body(a.out_dir, a.body)
     t, z, cfz = b["t"], b["z"] - a.floor, b["cfz"]
-    ref = bodies.read_reference(REF_FILE, a.data_dir)
     A, state = analytic(a.radius, a.density, a.kn, a.z0, a.g)
+    if os.path.exists(os.path.join(bodies.data_dir(a.data_dir), REF_FILE)):
+        ref = bodies.read_reference(REF_FILE, a.data_dir)
+    else:
+        # no shared/data beside this checkout (a bare clone): the same exact solution from its
+        # formulas (ANALYTIC.md), tabulated as the file is
+        print(f"note: {REF_FILE} not found; using the exact solution's formulas (ANALYTIC.md)")
+        tt = np.arange(0.0, 1.3 + 1e-12, 1e-4)
+        zz, vv, fn = state(tt)
+        ref = {"t_s": tt, "z_center_m": zz, "vz_m_per_s": vv, "Fn_N": fn}
     # the table and the formulas must agree (the same parameters)
     zt, _, ft = state(ref["t_s"])
     tab_err = np.abs(zt - ref["z_center_m"]).max()
