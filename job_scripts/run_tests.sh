@@ -5,4 +5,4 @@ cd "$(dirname "$0")/.."
 bash job_scripts/build.sh
 source job_scripts/env.sh
 cd build
-ctest -j 2 --output-on-failure "$@"
+ctest --output-on-failure "$@"
