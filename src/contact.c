@@ -58,17 +58,12 @@ static PetscErrorCode PatchListReserve(SphPatchList *l, PetscInt n)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphPatchListAdd(SphPatchList *l, PetscInt a, PetscInt b, PetscReal d, const PetscReal n[3], const PetscReal x[3])
+/* The slot of patch key, inserted (zeroed) if new. */
+static PetscErrorCode PatchListSlot(SphPatchList *l, PetscInt64 k, PetscInt *slot)
 {
-  const PetscReal sg = a < b ? 1.0 : -1.0;
-  PetscInt64      k;
-  PetscInt        i;
-  SphPatchSums   *s;
+  PetscInt i;
 
   PetscFunctionBeginUser;
-  if (!(d > 0)) PetscFunctionReturn(0);
-  PetscCheck(a != b && a >= 0 && b >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "A contact patch needs two different partners >= 0, got %" PetscInt_FMT " and %" PetscInt_FMT, a, b);
-  k = a < b ? SphPatchKey(a, b) : SphPatchKey(b, a);
   if (l->last >= 0 && l->last < l->n && l->key[l->last] == k) i = l->last;
   else {
     i = Find(l->n, l->key, k);
@@ -85,13 +80,33 @@ PetscErrorCode SphPatchListAdd(SphPatchList *l, PetscInt a, PetscInt b, PetscRea
     }
     l->last = i;
   }
-  s = &l->s[i];
-  s->w += d;
-  for (int e = 0; e < 3; e++) {
-    s->wn[e] += sg * d * n[e];
-    s->wx[e] += d * x[e];
+  *slot = i;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphPatchListAdd(SphPatchList *l, PetscInt a, PetscInt b, PetscReal d, const PetscReal n[3], const PetscReal x[3])
+{
+  const PetscReal sg = a < b ? 1.0 : -1.0;
+  PetscInt        i;
+
+  PetscFunctionBeginUser;
+  if (!(d > 0)) PetscFunctionReturn(0);
+  PetscCheck(a != b && a >= 0 && b >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "A contact patch needs two different partners >= 0, got %" PetscInt_FMT " and %" PetscInt_FMT, a, b);
+  PetscCall(PatchListSlot(l, a < b ? SphPatchKey(a, b) : SphPatchKey(b, a), &i));
+  {
+    const PetscReal ns[3] = {sg * n[0], sg * n[1], sg * n[2]};
+    SphPatchSumsAdd(&l->s[i], d, ns, x);
   }
-  s->dmax = PetscMax(s->dmax, d);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphPatchListAddSums(SphPatchList *l, PetscInt64 key, const SphPatchSums *t)
+{
+  PetscInt i;
+
+  PetscFunctionBeginUser;
+  PetscCall(PatchListSlot(l, key, &i));
+  SphPatchSumsMerge(&l->s[i], t);
   PetscFunctionReturn(0);
 }
 
@@ -147,15 +162,7 @@ PetscErrorCode SphPatchListReduce(SphPatchList *l, MPI_Comm comm)
     if (m == 0 || l->key[m - 1] != e[j].key) {
       l->key[m] = e[j].key;
       l->s[m++] = e[j].s;
-    } else {
-      SphPatchSums *s = &l->s[m - 1];
-      s->w += e[j].s.w;
-      for (int d = 0; d < 3; d++) {
-        s->wn[d] += e[j].s.wn[d];
-        s->wx[d] += e[j].s.wx[d];
-      }
-      s->dmax = PetscMax(s->dmax, e[j].s.dmax);
-    }
+    } else SphPatchSumsMerge(&l->s[m - 1], &e[j].s);
   }
   l->n = m;
   PetscCall(PetscFree3(key, val, e));

@@ -4,9 +4,13 @@
 
 /* The packed buffer travels as ONE element of a contiguous datatype of its whole length, so that no
    MPI implementation can split it into segments (ring and pipelined allreduce algorithms do split a
-   long count); buf[0] holds the length of the summed part (the same on every rank), so the operation
-   needs no global state: entries [1, nsum) are added, [nsum, n) take the maximum. */
-static void MPIAPI SumThenMax(void *in, void *inout, int *len, MPI_Datatype *type)
+   long count). buf[0] holds where the patch records start (the same on every rank), so the
+   operation needs no global state: entries [1, start) (the fluid totals) are added, and from there
+   on each SphPatchSums record is merged (sums added, depth maxed). */
+#define SPH_PATCH_NREAL ((int)(sizeof(SphPatchSums) / sizeof(PetscReal)))
+_Static_assert(sizeof(SphPatchSums) == 8 * sizeof(PetscReal), "SphPatchSums must be 8 reals without padding: the reduction merges it in place");
+
+static void MPIAPI SumThenMerge(void *in, void *inout, int *len, MPI_Datatype *type)
 {
   int size = 0;
   MPI_Type_size(*type, &size);
@@ -15,9 +19,9 @@ static void MPIAPI SumThenMax(void *in, void *inout, int *len, MPI_Datatype *typ
     for (int e = 0; e < *len; e++) {
       const PetscReal *a = (const PetscReal *)in + (size_t)e * rec;
       PetscReal       *b = (PetscReal *)inout + (size_t)e * rec;
-      const int        nsum = (int)b[0];
-      for (int i = 1; i < nsum; i++) b[i] += a[i];
-      for (int i = nsum; i < rec; i++) b[i] = PetscMax(a[i], b[i]);
+      const int        start = (int)b[0];
+      for (int i = 1; i < start; i++) b[i] += a[i];
+      for (int i = start; i < rec; i += SPH_PATCH_NREAL) SphPatchSumsMerge((SphPatchSums *)(b + i), (const SphPatchSums *)(a + i));
     }
   }
 }
@@ -38,7 +42,7 @@ PetscErrorCode SphCouplingSetUp(SphCoupling *c, const SphBodies *bs, const SphSc
 
   PetscFunctionBeginUser;
   if (!bs->n) PetscFunctionReturn(0);
-  PetscCallMPI(MPI_Op_create(SumThenMax, 1, &c->op));
+  PetscCallMPI(MPI_Op_create(SumThenMerge, 1, &c->op));
   for (int d = 0; d < 3; d++) {
     lo[d] = sc->tank_origin[d];
     hi[d] = sc->tank_origin[d] + sc->tank_size[d];
@@ -76,8 +80,8 @@ PetscErrorCode SphCouplingDestroy(SphCoupling *c)
   PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
   PetscCall(PetscFree2(c->bodywall, c->bb));
   PetscCall(PetscFree2(c->buf, c->rbuf));
-  PetscCall(PetscFree2(c->skey, c->sidx));
   PetscCall(PetscFree(c->sbuf));
+  PetscCall(SphPatchListDestroy(&c->touch));
   PetscFunctionReturn(0);
 }
 
@@ -204,14 +208,6 @@ static inline PetscInt FindPairPatch(const SphCoupling *c, PetscInt64 key)
   return -1;
 }
 
-static inline void AddToPatch(PetscReal *sum, PetscReal *mx, PetscReal d, const PetscReal n[3], const PetscReal x[3])
-{
-  sum[0] += d;
-  for (int k = 0; k < 3; k++) { sum[1 + k] += d * n[k]; sum[4 + k] += d * x[k]; }
-  if (d > *mx) *mx = d;
-}
-
-#define SPH_PATCH_NSUM 7 /* w, w n, w x */
 
 /* Fine hash of the surface particles (owned and ghost) of bodies with a body-pair candidate: key
    of the cell of size `reach`, sorted, so a neighbour cell is a binary search away. */
@@ -219,17 +215,6 @@ static inline PetscInt64 FineKey(const PetscReal x[3], PetscReal inv)
 {
   const PetscInt64 B = 1 << 20, ix = (PetscInt64)PetscFloorReal(x[0] * inv) + B / 2, iy = (PetscInt64)PetscFloorReal(x[1] * inv) + B / 2, iz = (PetscInt64)PetscFloorReal(x[2] * inv) + B / 2;
   return (iz * B + iy) * B + ix;
-}
-
-static PetscInt LowerBound(const PetscInt64 *k, PetscInt n, PetscInt64 key)
-{
-  PetscInt lo = 0, hi = n;
-  while (lo < hi) {
-    const PetscInt mid = (lo + hi) / 2;
-    if (k[mid] < key) lo = mid + 1;
-    else hi = mid;
-  }
-  return lo;
 }
 
 typedef struct {
@@ -244,43 +229,50 @@ static int CompareKeyIdx(const void *pa, const void *pb)
   return a->idx < b->idx ? -1 : (a->idx > b->idx); /* a total order: the same result everywhere */
 }
 
-static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, const SphHalo *h, PetscReal *sum, PetscReal *mx)
+/* The first record with key >= key. */
+static PetscInt LowerBound(const KeyIdx *k, PetscInt n, PetscInt64 key)
+{
+  PetscInt lo = 0, hi = n;
+  while (lo < hi) {
+    const PetscInt mid = (lo + hi) / 2;
+    if (k[mid].key < key) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphFields *f, const SphHalo *h, SphPatchSums *rec)
 {
   const PetscReal inv = 1.0 / c->reach, r2max = c->reach * c->reach;
   const PetscInt  ntot = f->n + h->ng;
+  KeyIdx         *ki;
   PetscInt        m = 0;
 
   PetscFunctionBeginUser;
   if (ntot > c->scap) {
-    PetscCall(PetscFree2(c->skey, c->sidx));
     PetscCall(PetscFree(c->sbuf));
     c->scap = ntot + ntot / 4 + 64;
-    PetscCall(PetscMalloc2(c->scap, &c->skey, c->scap, &c->sidx));
     PetscCall(PetscMalloc(sizeof(KeyIdx) * (size_t)c->scap, &c->sbuf));
   }
-  /* entries: index i < f->n owned, else ghost i - f->n */
+  ki = (KeyIdx *)c->sbuf;
+  /* records: index i < f->n owned, else ghost i - f->n */
   for (PetscInt i = 0; i < f->n; i++)
-    if (f->kind[i] == c->dem_kind && c->bb[f->body[i]]) { c->skey[m] = FineKey(&f->x[3 * i], inv); c->sidx[m] = i; m++; }
+    if (f->kind[i] == c->dem_kind && c->bb[f->body[i]]) { ki[m].key = FineKey(&f->x[3 * i], inv); ki[m].idx = i; m++; }
   for (PetscInt i = 0; i < h->ng; i++)
-    if (h->kind[i] == c->dem_kind && c->bb[h->body[i]]) { c->skey[m] = FineKey(&h->x[3 * i], inv); c->sidx[m] = f->n + i; m++; }
-  {
-    KeyIdx *ki = (KeyIdx *)c->sbuf;
-    for (PetscInt e = 0; e < m; e++) { ki[e].key = c->skey[e]; ki[e].idx = c->sidx[e]; }
-    qsort(ki, (size_t)m, sizeof(KeyIdx), CompareKeyIdx);
-    for (PetscInt e = 0; e < m; e++) { c->skey[e] = ki[e].key; c->sidx[e] = ki[e].idx; }
-  }
+    if (h->kind[i] == c->dem_kind && c->bb[h->body[i]]) { ki[m].key = FineKey(&h->x[3 * i], inv); ki[m].idx = f->n + i; m++; }
+  qsort(ki, (size_t)m, sizeof(KeyIdx), CompareKeyIdx);
   for (PetscInt e = 0; e < m; e++) {
-    const PetscInt i = c->sidx[e];
+    const PetscInt i = ki[e].idx;
     if (i >= f->n) continue; /* pairs are found from their owned sphere of the lower body */
     const PetscInt   bi = f->body[i];
     const PetscReal *xi = &f->x[3 * i];
-    const PetscInt64 B = 1 << 20, k0 = c->skey[e];
+    const PetscInt64 B = 1 << 20, k0 = ki[e].key;
     for (int dz = -1; dz <= 1; dz++)
       for (int dy = -1; dy <= 1; dy++) {
         /* the three cells along x of this row are consecutive keys */
         const PetscInt64 kl = k0 + ((PetscInt64)dz * B + dy) * B - 1;
-        for (PetscInt q = LowerBound(c->skey, m, kl); q < m && c->skey[q] <= kl + 2; q++) {
-          const PetscInt   j  = c->sidx[q];
+        for (PetscInt q = LowerBound(ki, m, kl); q < m && ki[q].key <= kl + 2; q++) {
+          const PetscInt   j  = ki[q].idx;
           const PetscInt   bj = j < f->n ? f->body[j] : h->body[j - f->n];
           if (bj <= bi) continue; /* the same body, or the pair is counted from bj's side */
           const PetscReal *xj = j < f->n ? &f->x[3 * j] : &h->x[3 * (j - f->n)];
@@ -288,16 +280,16 @@ static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphBodies *bs, const 
           if (r2 >= r2max || r2 == 0) continue;
           const PetscInt p = FindPairPatch(c, SphPatchKey(bi, bj));
           if (p < 0) continue; /* cannot happen: the bounding spheres overlap */
-          const PetscReal rr = PetscSqrtReal(r2), d = c->reach - rr;
+          const PetscReal rr = PetscSqrtReal(r2);
           const PetscReal n[3] = {r[0] / rr, r[1] / rr, r[2] / rr}, xc[3] = {0.5 * (xi[0] + xj[0]), 0.5 * (xi[1] + xj[1]), 0.5 * (xi[2] + xj[2])};
-          AddToPatch(sum + SPH_PATCH_NSUM * p, mx + p, d, n, xc);
+          SphPatchSumsAdd(&rec[p], c->reach - rr, n, xc);
         }
       }
   }
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, PetscReal *sum, PetscReal *mx)
+static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, SphPatchSums *rec)
 {
   const PetscInt nb = bs->n;
 
@@ -314,7 +306,7 @@ static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphF
         /* the overlap of a true surface point is its depth in the wall; the point of the pair is
            halfway between it and the wall surface */
         const PetscReal xc[3] = {x[0] + 0.5 * dist * n[0], x[1] + 0.5 * dist * n[1], x[2] + 0.5 * dist * n[2]};
-        AddToPatch(sum + SPH_PATCH_NSUM * p, mx + p, -dist, n, xc);
+        SphPatchSumsAdd(&rec[p], -dist, n, xc);
       }
     }
   }
@@ -331,23 +323,23 @@ static inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c
 PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields *f, const SphHalo *h, const PetscReal *acc, PetscReal tau, PetscReal dt)
 {
   const PetscInt nb = bs->n;
-  PetscInt       nsum, len;
-  PetscReal     *ff, *sum, *mx;
+  PetscInt       start, len;
+  PetscReal     *ff;
+  SphPatchSums  *rec;
 
   PetscFunctionBeginUser;
   PetscCall(FindCandidates(c, bs));
-  nsum = 1 + 6 * nb + SPH_PATCH_NSUM * c->npatch;
-  len  = nsum + c->npatch;
+  start = 1 + 6 * nb; /* [start] [bodies x 6 fluid totals] [patch records] */
+  len   = start + SPH_PATCH_NREAL * c->npatch;
   if (len > c->bufcap) {
     PetscCall(PetscFree2(c->buf, c->rbuf));
     c->bufcap = 2 * len;
     PetscCall(PetscMalloc2(c->bufcap, &c->buf, c->bufcap, &c->rbuf));
   }
   PetscCall(PetscArrayzero(c->buf, len));
-  c->buf[0] = (PetscReal)nsum;
+  c->buf[0] = (PetscReal)start;
   ff  = c->buf + 1;
-  sum = ff + 6 * nb;
-  mx  = sum + SPH_PATCH_NSUM * c->npatch;
+  rec = (SphPatchSums *)(c->buf + start);
 
   /* eq. 10: the force of the fluid on surface particle i is m_i times its rate from the sweep */
   if (acc) {
@@ -366,8 +358,8 @@ PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields 
   /* contact: only what the broad phase left (no wall or body in reach: no search at all) */
   if (c->npatch) {
     PetscCall(PetscLogEventBegin(SPH_ContactSearch, 0, 0, 0, 0));
-    if (c->nwall_patch) PetscCall(WallSearch(c, bs, f, sum, mx));
-    if (c->npatch > c->nwall_patch) PetscCall(BodyPairSearch(c, bs, f, h, sum, mx));
+    if (c->nwall_patch) PetscCall(WallSearch(c, bs, f, rec));
+    if (c->npatch > c->nwall_patch) PetscCall(BodyPairSearch(c, f, h, rec));
     c->nsearch++;
     PetscCall(PetscLogEventEnd(SPH_ContactSearch, 0, 0, 0, 0));
   }
@@ -381,33 +373,18 @@ PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields 
   PetscCallMPI(MPI_Allreduce(c->buf, c->rbuf, 1, c->type, c->op, c->comm));
   PetscCall(PetscLogEventEnd(SPH_BodyReduce, 0, 0, 0, 0));
   ff  = c->rbuf + 1;
-  sum = ff + 6 * nb;
-  mx  = sum + SPH_PATCH_NSUM * c->npatch;
+  rec = (SphPatchSums *)(c->rbuf + start);
   for (PetscInt k = 0; k < nb; k++)
     for (int d = 0; d < 3; d++) {
       bs->Ff[3 * k + d] = ff[6 * k + d];
       bs->Tf[3 * k + d] = ff[6 * k + 3 + d];
-      bs->Fc[3 * k + d] = bs->Tc[3 * k + d] = 0;
     }
-  /* eqs. 11-15, once per patch, from the same totals on every rank */
-  PetscCall(SphContactHistoryBeginEvaluation(&c->contact.hist));
-  for (PetscInt p = 0; p < c->npatch; p++) {
-    SphPatchSums    S;
-    SphContactForce cf;
-    const PetscInt  a = c->pa[p], b = c->pb[p];
-    PetscReal       xi[3], TA[3], TB[3];
-    S.w = sum[SPH_PATCH_NSUM * p];
-    if (!(S.w > 0)) continue; /* no sphere pair in contact: the patch's history goes at commit */
-    for (int d = 0; d < 3; d++) { S.wn[d] = sum[SPH_PATCH_NSUM * p + 1 + d]; S.wx[d] = sum[SPH_PATCH_NSUM * p + 4 + d]; }
-    S.dmax = mx[p];
-    SphContactHistoryGet(&c->contact.hist, c->pkey[p], xi);
-    PetscCall(SphContactPatchForce(&c->contact, bs->b, a, b, &S, xi, tau, dt, &cf));
-    PetscCall(SphContactHistorySet(&c->contact.hist, c->pkey[p], cf.xi_next));
-    SphContactForceTorques(&cf, &bs->b[a], b < nb ? &bs->b[b] : NULL, TA, TB);
-    for (int d = 0; d < 3; d++) { bs->Fc[3 * a + d] += cf.F[d]; bs->Tc[3 * a + d] += TA[d]; }
-    if (b < nb) for (int d = 0; d < 3; d++) { bs->Fc[3 * b + d] -= cf.F[d]; bs->Tc[3 * b + d] += TB[d]; }
-    c->contact.npatch++;
-  }
+  /* eqs. 11-15, once per patch in contact, from the same totals on every rank (a patch without
+     a sphere pair in contact is left out, and its history goes at commit) */
+  PetscCall(SphPatchListClear(&c->touch));
+  for (PetscInt p = 0; p < c->npatch; p++)
+    if (rec[p].w > 0) PetscCall(SphPatchListAddSums(&c->touch, c->pkey[p], &rec[p]));
+  PetscCall(SphContactEvaluate(&c->contact, bs->b, &c->touch, tau, dt, bs->Fc, bs->Tc));
   for (PetscInt k = 0; k < 3 * nb; k++) {
     bs->F[k] = bs->Ff[k] + bs->Fc[k];
     bs->T[k] = bs->Tf[k] + bs->Tc[k];

@@ -64,6 +64,26 @@ typedef struct {
   PetscReal dmax;  /* max of d_k (reduced with MAX, the others with SUM) */
 } SphPatchSums;
 
+/* One sphere pair (d > 0) into a patch's sums; and the sums of two parts of a patch (ranks). */
+static inline void SphPatchSumsAdd(SphPatchSums *s, PetscReal d, const PetscReal n[3], const PetscReal x[3])
+{
+  s->w += d;
+  for (int e = 0; e < 3; e++) {
+    s->wn[e] += d * n[e];
+    s->wx[e] += d * x[e];
+  }
+  s->dmax = PetscMax(s->dmax, d);
+}
+static inline void SphPatchSumsMerge(SphPatchSums *s, const SphPatchSums *t)
+{
+  s->w += t->w;
+  for (int e = 0; e < 3; e++) {
+    s->wn[e] += t->wn[e];
+    s->wx[e] += t->wx[e];
+  }
+  s->dmax = PetscMax(s->dmax, t->dmax);
+}
+
 /* A patch key: partners a < b (b >= nbodies: wall b - nbodies). */
 static inline PetscInt64 SphPatchKey(PetscInt a, PetscInt b)
 {
@@ -86,6 +106,8 @@ PETSC_EXTERN PetscErrorCode SphPatchListClear(SphPatchList *);
 /* Adds one sphere pair of partners a, b (either order; a > b turns n round) of overlap d (ignored
    if d <= 0), unit normal n from a towards b, contact point x. Not collective. */
 PETSC_EXTERN PetscErrorCode SphPatchListAdd(SphPatchList *, PetscInt a, PetscInt b, PetscReal d, const PetscReal n[3], const PetscReal x[3]);
+/* Merges the totals t of patch key into the list (the patch is added if new). Not collective. */
+PETSC_EXTERN PetscErrorCode SphPatchListAddSums(SphPatchList *, PetscInt64 key, const SphPatchSums *t);
 /* Every rank gets the totals of every patch of every rank (w, wn, wx summed, in rank order; dmax
    max): the same list, bitwise, everywhere. Collective. */
 PETSC_EXTERN PetscErrorCode SphPatchListReduce(SphPatchList *, MPI_Comm);

@@ -28,13 +28,13 @@ typedef struct {
   PetscInt    nwall_patch; /* the first nwall_patch patches are (body, wall), body by body */
   PetscInt   *bodywall;    /* [nbodies + 1] body k's wall patches are [bodywall[k], bodywall[k+1]) */
   PetscBool  *bb;          /* [nbodies] the body has a body-body candidate */
-  /* the reduction buffer: [1 + 6 nb + 7 npatch] summed, [npatch] maxed */
+  /* the reduction buffer: [start][6 nb fluid totals][npatch SphPatchSums records] */
   PetscReal  *buf, *rbuf;
   PetscInt    bufcap;
   /* scratch of the sphere-pair search */
-  PetscInt64 *skey;
-  PetscInt   *sidx, scap;
-  void       *sbuf;        /* (key, index) records for the sort */
+  PetscInt    scap;
+  void       *sbuf;        /* (key, index) records of the surface spheres, sorted by fine cell */
+  SphPatchList touch;      /* the patches in contact of this evaluation, for the contact law */
   /* statistics */
   PetscInt    nsearch;     /* evaluations that ran a contact search */
 } SphCoupling;
