@@ -68,7 +68,8 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
     {"artificial viscosity", (PetscBool)(water && fl->alpha > 0), !water ? "no water" : fl->alpha > 0 ? "-sph_visc_alpha > 0" : "-sph_visc_alpha 0 (default, as in the paper)"},
     {"XSPH (eq. 7)", (PetscBool)(water && fl->eps > 0), !water ? "no water" : fl->eps > 0 ? "-sph_xsph_eps > 0" : "-sph_xsph_eps 0"},
     {"density diffusion", (PetscBool)(water && fl->dd != SPH_DIFFUSION_NONE && fl->delta > 0), !water ? "no water" : fl->dd != SPH_DIFFUSION_NONE ? "-sph_density_diffusion" : "-sph_density_diffusion none (default)"},
-    {"fixed dynamic boundaries", (PetscBool)(water && walls), !water ? "no water (walls are exact planes for the bodies)" : walls ? "tank or obstacles next to water" : "no tank, no obstacle"},
+    {"fixed boundary particles", (PetscBool)(water && walls), !water ? "no water (walls are exact planes for the bodies)" : !walls ? "no tank, no obstacle" : sim->boundary.walls == SPH_BOUNDARY_DYNAMIC ? "tank or obstacles next to water; dynamic (-sph_boundary_walls)" : "tank or obstacles next to water; extrapolated (-sph_boundary_walls)"},
+    {"boundary pressure extrapolation", sim->boundary.active, sim->boundary.active ? "-sph_boundary_walls or -sph_boundary_bodies extrapolated, with water" : !water ? "no water" : "no extrapolated boundary in this scene"},
     {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
     {"fluid-body force (eq. 10)", (PetscBool)(water && nb > 0), nb == 0 ? "no body" : water ? "bodies in water" : "no water"},
     {"body-body contact (eqs. 11-15)", (PetscBool)(nb > 1), nb > 1 ? "two or more bodies (searched only where bounding spheres meet)" : "fewer than two bodies"},
@@ -98,6 +99,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphTSSetFromOptions(&sim->ts, sim->comm));
   PetscCall(SphBodiesSetFromOptions(&sim->bodies, sim->comm));
   PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
+  PetscCall(SphBoundarySetFromOptions(&sim->boundary, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -115,6 +117,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
     PetscCall(SphBodiesSetUp(&sim->bodies, &sim->fluid, sim->scene.dp, layers, sim->has_fluid, sim->scene.g, sim->comm));
   }
   sim->scene.bodies = &sim->bodies;
+  PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, sim->bodies.n, sim->scene.g));
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));
@@ -136,6 +139,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
   PetscCall(SphSceneView(&sim->scene, v));
   if (sim->has_fluid) PetscCall(SphFluidView(&sim->fluid, v));
+  if (sim->has_fluid) PetscCall(SphBoundaryView(&sim->boundary, v));
   else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
   PetscCall(SphBodiesView(&sim->bodies, v));
   PetscCall(ViewEffects(sim, v));
@@ -190,5 +194,6 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphBodyIODestroy(&sim->bodyio));
   PetscCall(SphCouplingDestroy(&sim->coupling));
   PetscCall(SphBodiesDestroy(&sim->bodies));
+  PetscCall(SphBoundaryDestroy(&sim->boundary));
   PetscFunctionReturn(0);
 }

@@ -209,3 +209,15 @@ PetscErrorCode SphHaloUpdate(SphHalo *h, const SphFields *f)
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

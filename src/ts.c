@@ -60,6 +60,10 @@ static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu,
   if (sim->has_fluid) {
     set[0] = OwnedSet(f);
     set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
+    if (sim->boundary.active) {
+      PetscCall(SphBoundaryExtrapolate(&sim->boundary, &sim->fluid, &sim->grid, set, f, &sim->bodies));
+      PetscCall(SphHaloUpdateDensity(h, f));
+    }
     PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
   }
   if (sim->bodies.n) PetscCall(SphCouplingForces(&sim->coupling, &sim->bodies, f, h, sim->has_fluid ? sim->fluid.acc[0] : NULL, tau, sim->ts.dt));
@@ -107,6 +111,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
   }
   PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
   for (PetscInt i = 0; i < f->n; i++) {
+    if (!SphBoundaryIntegratesDensity(&sim->boundary, f->kind[i])) continue; /* read from the water at each evaluation */
     f->rhopre[i] = f->rho[i];
     f->rho[i] += h * dr[i];
     if (f->kind[i] == SPH_KIND_FLUID) {
@@ -145,6 +150,7 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
   }
   PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
   for (PetscInt i = 0; i < f->n; i++) {
+    if (!SphBoundaryIntegratesDensity(&sim->boundary, f->kind[i])) continue;
     const PetscReal e = -dr[i] / f->rho[i] * dt;
     f->rho[i] = f->rhopre[i] * (2.0 - e) / (2.0 + e);
     if (f->kind[i] == SPH_KIND_FLUID) {

@@ -7,8 +7,9 @@ exits non-zero with the measured value when it fails.
   rolling DIR [DIR2]     sliding sphere turns to rolling at 5/7 v0; DIR2: another rank count, same
   rest    DIR            box settles at the static overlap M g / kn: no drift, no growing jitter
   float   DIR            box floating in water: heave settles at the draft of the run's own water
+  submerged DIR          fixed body under water: the water's force is its buoyancy, nothing sideways
   many    DIR            twenty spheres colliding in a box: finite, inside, none inside another
-  agree   DIR DIR2       two runs give the same body trajectories
+  agree   DIR DIR2       two runs give the same body trajectories (--forces: and fluid forces)
 """
 import argparse
 import glob
@@ -140,6 +141,21 @@ def float_(d, a):
     check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
 
 
+def submerged(d, a):
+    """A body held fixed under water feels its buoyancy rho0 g V upward (mean over the last
+    --window s, the start-up waves mostly gone) within --tol of it, and a sideways force below
+    1e-3 of it at every row (the scene is symmetric)."""
+    B = read(d)[0]
+    t, fz = col(B, "t"), col(B, "fz")
+    side = np.hypot(col(B, "fx"), col(B, "fy"))
+    buoy = 1000.0 * G * a.volume
+    late = t > t[-1] - a.window
+    print(f"submerged: {len(t)} rows to t = {t[-1]:.3f} s; buoyancy {buoy:.4f} N; fz/buoyancy over the"
+          f" last {a.window} s: mean {fz[late].mean() / buoy:.4f}, range [{fz[late].min() / buoy:.4f}, {fz[late].max() / buoy:.4f}]")
+    check("mean vertical water force / rho0 g V - 1", fz[late].mean() / buoy - 1, -a.tol, a.tol)
+    check("largest sideways water force / rho0 g V", side.max() / buoy, 0, 1e-3)
+
+
 def many(d, R, lo, hi):
     """Many spheres colliding in a box: every state finite, every centre at least R/2 inside each
     wall and every pair of centres at least 1.5 R apart (none passes into another), at every row."""
@@ -161,26 +177,29 @@ def many(d, R, lo, hi):
     check("largest speed at the end / at the start (energy not created)", sp[:, -1].max() / sp[:, 0].max(), 0, 1.0)
 
 
-def agree(d1, d2, rtol):
+def agree(d1, d2, rtol, forces=False):
     A, B = read(d1), read(d2)
     if sorted(A) != sorted(B):
         failures.append("bodies")
         print("  FAIL different bodies")
         return
+    names = ("x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz") + (("fx", "fy", "fz") if forces else ())
     for k in A:
-        for name in ("x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"):
+        for name in names:
             a, b = col(A[k], name), col(B[k], name)
             if len(a) != len(b):
                 failures.append("rows")
                 print(f"  FAIL body {k}: {len(a)} rows against {len(b)}")
                 return
             scale = max(np.abs(a).max(), 1e-3 if name[0] in "xyz" else 1e-2)
+            if name[0] == "f":
+                scale = max(np.abs(col(A[k], c)).max() for c in ("fx", "fy", "fz"))  # of the whole force
             check(f"body {k} {name}: largest difference / scale", np.abs(a - b).max() / scale, 0, rtol)
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "many", "agree"])
+    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "submerged", "many", "agree"])
     p.add_argument("dirs", nargs="+")
     p.add_argument("--restitution", type=float, default=0.5)
     p.add_argument("--dp", type=float, help="float: particle spacing [m]")
@@ -188,8 +207,11 @@ def main():
     p.add_argument("--tank-area", type=float, help="float: inner tank area [m^2]")
     p.add_argument("--body-area", type=float, help="float: waterplane area of the body [m^2]")
     p.add_argument("--height", type=float, help="float: body height [m]")
-    p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]")
+    p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]; submerged: relative")
+    p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
+    p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")
     p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")
+    p.add_argument("--forces", action="store_true", help="agree: compare the fluid forces too")
     a = p.parse_args()
     if a.case == "headon":
         headon(a.dirs[0], a.restitution)
@@ -201,8 +223,10 @@ def main():
         many(a.dirs[0], 0.025, (0, 0, 0), (0.3, 0.2))
     elif a.case == "float":
         float_(a.dirs[0], a)
+    elif a.case == "submerged":
+        submerged(a.dirs[0], a)
     else:
-        agree(a.dirs[0], a.dirs[1], a.rtol)
+        agree(a.dirs[0], a.dirs[1], a.rtol, a.forces)
     if failures:
         sys.exit(f"FAILED: {', '.join(failures)}")
     print("PASS")

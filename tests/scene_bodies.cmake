@@ -6,6 +6,8 @@
 #   scene_bodies_headon       two spheres head-on: momentum to 1e-10, restitution within 2 %
 #   scene_bodies_rest         a box settling on the floor: static overlap M g / kn, no drift or jitter
 #   scene_bodies_float        a coarse box in water settling at the Archimedes height of its own water
+#   scene_bodies_submerged    a cube held under water feels its buoyancy (boundary pressure from the
+#                             water, eq. 10), on 1 and 2 ranks alike
 #   scene_bodies_rolling      sliding -> rolling at 5/7 v0 (tangential spring), 1 and 2 ranks agree
 #                             to 1e-9 while the body's particles change owner
 set(SPHDEM_EXAMPLES ${CMAKE_SOURCE_DIR}/examples)
@@ -48,6 +50,18 @@ add_test(NAME scene_bodies_float_check COMMAND ${SPHDEM_PYTHON} ${chk} float ${S
          --dp 0.0125 --mass 0.5859375 --tank-area 0.0625 --body-area 0.015625 --height 0.075 --tol 0.25)
 set_tests_properties(scene_bodies_float_check PROPERTIES FIXTURES_REQUIRED scene_bodies_float TIMEOUT 60)
 
+# A coarse cube (4 dp a side) held under water: the water's force on it over the last 0.2 s is its
+# buoyancy within 7 % (4 dp is coarse: 5.3 % measured with the pressure extrapolated from the water,
+# 10.3 % with the paper's dynamic boundary particles), nothing sideways; 1 and 2 ranks agree (the
+# boundary pressures of the ghosts are refreshed after the extrapolation).
+sphdem_scene_clean(bodies_submerged)
+foreach(np 1 2)
+  sphdem_scene_run(bodies_submerged np${np} ${np} 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts)
+endforeach()
+add_test(NAME scene_bodies_submerged_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --volume 1.25e-4 --tol 0.07 --window 0.2)
+add_test(NAME scene_bodies_submerged_agree COMMAND ${SPHDEM_PYTHON} ${chk} agree ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --forces --rtol 1e-6)
+set_tests_properties(scene_bodies_submerged_check scene_bodies_submerged_agree PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged TIMEOUT 60)
+
 # Bad body options on 2 ranks (tests/check_fails.py: non-zero exit, the message on the ranks, no hang).
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
 sphdem_scene_bad(body_shape "Unknown option foo for -body0_shape" ${tiny} -body_count 1 -body0_shape foo)
@@ -55,5 +69,6 @@ sphdem_scene_bad(body_no_mass "Give exactly one of -body0_density and -body0_mas
 sphdem_scene_bad(body_restitution "-body0_restitution must be in \\(0, 1\\]" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_restitution 2)
 sphdem_scene_bad(body_stl_missing "cannot open STL file" ${tiny} -body_count 1 -body0_shape mesh -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/no_such.stl -body0_density 500)
 sphdem_scene_bad(body_outside_tank "Body 0 .*-body0_position.* reaches .* into the tank" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 5,5,5)
+sphdem_scene_bad(boundary_rule "Unknown option foo for -sph_boundary_bodies" ${tiny} -sph_boundary_bodies foo)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)

@@ -14,6 +14,7 @@
 #include <sphdem/bodies.h>
 #include <sphdem/coupling.h>
 #include <sphdem/bodyio.h>
+#include <sphdem/boundary.h>
 
 typedef struct _n_SphSim {
   MPI_Comm       comm;
@@ -30,6 +31,7 @@ typedef struct _n_SphSim {
   SphBodies      bodies;
   SphCoupling    coupling;
   SphBodyIO      bodyio;
+  SphBoundary    boundary;
   PetscBool      has_fluid; /* the scene holds water: the SPH sweep runs */
   PetscBool      help;
   PetscLogDouble rss0; /* resident memory before the particles (kB), this rank */

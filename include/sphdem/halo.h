@@ -41,4 +41,6 @@ PETSC_EXTERN PetscErrorCode SphHaloSetUpTopology(SphHalo *, const SphGrid *);
 PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *f);
 /* Refresh ghost position, velocity, density and pressure from their owners. */
 PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
+/* Refresh ghost density and pressure only (after the boundary particles' were extrapolated). */
+PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
 #endif
