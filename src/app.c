@@ -48,6 +48,45 @@ static PetscErrorCode RejectLeftoverOptions(MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
+/* An effect's option given for a scene that has nothing for it to act on is an error, not a silent
+   no-op (a user who sets -sph_nu in a scene without water has misread the scene or the option). */
+static PetscErrorCode RejectUnusableOptions(SphSim *sim)
+{
+  const SphScene *sc    = &sim->scene;
+  const PetscBool water = sim->has_fluid, bodies = (PetscBool)(sim->bodies.n > 0);
+  const PetscBool walls = (PetscBool)(sc->has_tank || sc->nobstacle > 0);
+  struct {
+    const char *name;
+    PetscBool   usable;
+    const char *needs;
+  } o[] = {
+    {"-sph_nu", water, "water (-fluid_boxes)"},
+    {"-sph_visc_alpha", water, "water (-fluid_boxes)"},
+    {"-sph_xsph_eps", water, "water (-fluid_boxes)"},
+    {"-sph_density_diffusion", water, "water (-fluid_boxes)"},
+    {"-sph_delta", water, "water (-fluid_boxes)"},
+    {"-sph_c0", water, "water (-fluid_boxes)"},
+    {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
+    {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
+    {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
+    {"-body_particle_mass", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
+    {"-contact_damping", bodies, "bodies (-body_count)"},
+    {"-ts_contact_steps", bodies, "bodies (-body_count)"},
+    {"-body_out_interval", bodies, "bodies (-body_count)"},
+    {"-wall_kn", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
+    {"-wall_restitution", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
+    {"-wall_friction", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
+  };
+
+  PetscFunctionBeginUser;
+  for (size_t k = 0; k < sizeof(o) / sizeof(o[0]); k++) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, o[k].name, &set));
+    PetscCheck(!set || o[k].usable, sim->comm, PETSC_ERR_ARG_INCOMP, "Option %s was given, but this scene has nothing for it to act on: it needs %s. Remove the option or add what it needs", o[k].name, o[k].needs);
+  }
+  PetscFunctionReturn(0);
+}
+
 /* Which physical effects this scene has, and what in it calls for each: what a scene does not
    contain is not computed (no sweep without water, no contact search without a partner in reach,
    each pair term compiled out when its coefficient is zero). */
@@ -108,6 +147,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
 
   sim->has_fluid = sim->scene.nfluid > 0 ? PETSC_TRUE : PETSC_FALSE;
   PetscCheck(sim->has_fluid || sim->bodies.n, sim->comm, PETSC_ERR_ARG_WRONG, "The scene is empty: it has neither water (-fluid_boxes) nor bodies (-body_count); see -help, or an options file in examples/");
+  PetscCall(RejectUnusableOptions(sim));
   /* without water there is no sound speed to derive, and no SPH sweep to run (only its kernel
      support still sizes the cells) */
   PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));

@@ -70,5 +70,8 @@ sphdem_scene_bad(body_restitution "-body0_restitution must be in \\(0, 1\\]" ${t
 sphdem_scene_bad(body_stl_missing "cannot open STL file" ${tiny} -body_count 1 -body0_shape mesh -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/no_such.stl -body0_density 500)
 sphdem_scene_bad(body_outside_tank "Body 0 .*-body0_position.* reaches .* into the tank" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 5,5,5)
 sphdem_scene_bad(boundary_rule "Unknown option foo for -sph_boundary_bodies" ${tiny} -sph_boundary_bodies foo)
+# An effect's option in a scene that has nothing for it to act on (issue 4): an error naming it.
+sphdem_scene_bad(effect_no_water "Option -sph_nu was given, but this scene has nothing for it to act on: it needs water" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_nu 1e-6)
+sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
