@@ -122,6 +122,29 @@ def rest(d):
     check("largest rotation (|q_xyz|)", tilt.max(), 0, 1e-6)
 
 
+def fluid_inside_box(d, size, dp):
+    """Water particles deeper than dp/2 inside a box body (the water begins dp/2 outside its
+    surface, the boundary layers dp/2 inside: nothing belongs deeper), in every particle file, the
+    box placed from the bodies.csv row nearest the file's time."""
+    import h5py
+    B = read(d)[0]
+    t = col(B, "t")
+    hs = 0.5 * np.asarray(size)
+    worst = 0
+    for fn in sorted(glob.glob(os.path.join(d, "particles_*.h5"))):
+        with h5py.File(fn, "r") as f:
+            x = f["position"][:][f["kind"][:] == 0]
+            i = int(np.argmin(np.abs(t - f.attrs["time"])))
+        w, qx, qy, qz = (col(B, c)[i] for c in ("qw", "qx", "qy", "qz"))
+        R = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * w), 2 * (qx * qz + qy * w)],
+                      [2 * (qx * qy + qz * w), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * w)],
+                      [2 * (qx * qz - qy * w), 2 * (qy * qz + qx * w), 1 - 2 * (qx * qx + qy * qy)]])
+        xb = (x - np.array([col(B, c)[i] for c in ("x", "y", "z")])) @ R
+        depth = np.min(hs - np.abs(xb), axis=1)
+        worst = max(worst, int(np.count_nonzero(depth > 0.5 * dp)))
+    check("water particles deeper than dp/2 inside the body, worst particle file", worst, 0, 0)
+
+
 def float_(d, a):
     """The centre settles where the run's own water holds the body: water volume from the fluid
     particles of the first file (N dp^3), level H = (V_water + M / rho0) / A_tank, draft
@@ -139,6 +162,8 @@ def float_(d, a):
     print(f"float: {len(t)} rows to t = {t[-1]:.3f} s; {nf} fluid particles, level {H:.5f} m, expected centre {zc:.5f} m")
     check("mean centre height over the last 0.3 s - expected, in dp", (z[late].mean() - zc) / a.dp, -a.tol, a.tol)
     check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
+    if a.size:
+        fluid_inside_box(d, a.size, a.dp)
 
 
 def submerged(d, a):
@@ -154,6 +179,8 @@ def submerged(d, a):
           f" last {a.window} s: mean {fz[late].mean() / buoy:.4f}, range [{fz[late].min() / buoy:.4f}, {fz[late].max() / buoy:.4f}]")
     check("mean vertical water force / rho0 g V - 1", fz[late].mean() / buoy - 1, -a.tol, a.tol)
     check("largest sideways water force / rho0 g V", side.max() / buoy, 0, 1e-3)
+    if a.size:
+        fluid_inside_box(d, a.size, a.dp)
 
 
 def many(d, R, lo, hi):
@@ -207,6 +234,7 @@ def main():
     p.add_argument("--tank-area", type=float, help="float: inner tank area [m^2]")
     p.add_argument("--body-area", type=float, help="float: waterplane area of the body [m^2]")
     p.add_argument("--height", type=float, help="float: body height [m]")
+    p.add_argument("--size", type=lambda v: [float(c) for c in v.split(",")], help="float, submerged: box edges a,b,c [m]: no water inside (needs --dp)")
     p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]; submerged: relative")
     p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
     p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")

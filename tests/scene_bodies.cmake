@@ -42,12 +42,12 @@ set_tests_properties(scene_bodies_rolling_check PROPERTIES FIXTURES_REQUIRED sce
 set_tests_properties(scene_bodies_sphere_drop_np2 PROPERTIES PASS_REGULAR_EXPRESSION "off fluid continuity and pressure.*Run: [0-9]+ steps.* 0 pair interactions/s")
 
 # A coarse box floating at the water's surface (heave only) settles where the run's own water holds
-# it: the mean centre height over the last 0.3 s within 0.25 dp of the Archimedes height, and its
-# heave range below 0.25 dp. Box 0.125 x 0.125 x 0.075 m, 500 kg/m^3, tank area 0.0625 m^2.
+# it: the mean centre height over the last 0.3 s within 0.25 dp of the Archimedes height, its
+# heave range below 0.25 dp, and no water particle deeper than dp/2 inside it in any output. Box 0.125 x 0.125 x 0.075 m, 500 kg/m^3, tank area 0.0625 m^2.
 sphdem_scene_clean(bodies_float)
 sphdem_scene_run(bodies_float np2 2 600 -options_file ${SPHDEM_SCENES}/bodies_float.opts)
 add_test(NAME scene_bodies_float_check COMMAND ${SPHDEM_PYTHON} ${chk} float ${SPHDEM_SCENE_OUT}/scene_bodies_float/np2
-         --dp 0.0125 --mass 0.5859375 --tank-area 0.0625 --body-area 0.015625 --height 0.075 --tol 0.25)
+         --dp 0.0125 --mass 0.5859375 --tank-area 0.0625 --body-area 0.015625 --height 0.075 --tol 0.25 --size 0.125,0.125,0.075)
 set_tests_properties(scene_bodies_float_check PROPERTIES FIXTURES_REQUIRED scene_bodies_float TIMEOUT 60)
 
 # A coarse cube (4 dp a side) held under water: the water's force on it over the last 0.2 s is its
@@ -58,7 +58,7 @@ sphdem_scene_clean(bodies_submerged)
 foreach(np 1 2)
   sphdem_scene_run(bodies_submerged np${np} ${np} 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts)
 endforeach()
-add_test(NAME scene_bodies_submerged_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --volume 1.25e-4 --tol 0.07 --window 0.2)
+add_test(NAME scene_bodies_submerged_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --volume 1.25e-4 --tol 0.07 --window 0.2 --dp 0.0125 --size 0.05,0.05,0.05)
 add_test(NAME scene_bodies_submerged_agree COMMAND ${SPHDEM_PYTHON} ${chk} agree ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --forces --rtol 1e-6)
 set_tests_properties(scene_bodies_submerged_check scene_bodies_submerged_agree PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged TIMEOUT 60)
 
