@@ -178,9 +178,10 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
 
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
   PetscCall(SphSceneView(&sim->scene, v));
-  if (sim->has_fluid) PetscCall(SphFluidView(&sim->fluid, v));
-  if (sim->has_fluid) PetscCall(SphBoundaryView(&sim->boundary, v));
-  else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
+  if (sim->has_fluid) {
+    PetscCall(SphFluidView(&sim->fluid, v));
+    PetscCall(SphBoundaryView(&sim->boundary, v));
+  } else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
   PetscCall(SphBodiesView(&sim->bodies, v));
   PetscCall(ViewEffects(sim, v));
   PetscCall(SphGridView(&sim->grid, v));
