@@ -192,6 +192,16 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode BcastDensity(SphHalo *h, const SphFields *f)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphHaloUpdate(SphHalo *h, const SphFields *f)
 {
   PetscFunctionBeginUser;
@@ -202,10 +212,7 @@ PetscErrorCode SphHaloUpdate(SphHalo *h, const SphFields *f)
   PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->x, h->x, MPI_REPLACE));
   PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscCall(BcastDensity(h, f));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -214,10 +221,7 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
+  PetscCall(BcastDensity(h, f));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
