@@ -69,6 +69,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
+    {"-sph_body_repulsion", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_particle_mass", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-contact_damping", bodies, "bodies (-body_count)"},
     {"-ts_contact_steps", bodies, "bodies (-body_count)"},
@@ -109,6 +110,7 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
     {"density diffusion", (PetscBool)(water && fl->dd != SPH_DIFFUSION_NONE && fl->delta > 0), !water ? "no water" : fl->dd != SPH_DIFFUSION_NONE ? "-sph_density_diffusion" : "-sph_density_diffusion none (default)"},
     {"fixed boundary particles", (PetscBool)(water && walls), !water ? "no water (walls are exact planes for the bodies)" : !walls ? "no tank, no obstacle" : sim->boundary.walls == SPH_BOUNDARY_DYNAMIC ? "tank or obstacles next to water; dynamic (-sph_boundary_walls)" : "tank or obstacles next to water; extrapolated (-sph_boundary_walls)"},
     {"boundary pressure extrapolation", sim->boundary.active, sim->boundary.active ? "-sph_boundary_walls or -sph_boundary_bodies extrapolated, with water" : !water ? "no water" : "no extrapolated boundary in this scene"},
+    {"water-body repulsion", sim->boundary.repel, sim->boundary.repel ? "water and bodies; -sph_body_repulsion > 0" : !(water && nb > 0) ? "no water or no body" : "-sph_body_repulsion 0"},
     {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
     {"fluid-body force (eq. 10)", (PetscBool)(water && nb > 0), nb == 0 ? "no body" : water ? "bodies in water" : "no water"},
     {"body-body contact (eqs. 11-15)", (PetscBool)(nb > 1), nb > 1 ? "two or more bodies (searched only where bounding spheres meet)" : "fewer than two bodies"},
@@ -157,7 +159,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
     PetscCall(SphBodiesSetUp(&sim->bodies, &sim->fluid, sim->scene.dp, layers, sim->has_fluid, sim->scene.g, sim->comm));
   }
   sim->scene.bodies = &sim->bodies;
-  PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, sim->bodies.n, sim->scene.g));
+  PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, sim->bodies.n, sim->scene.g, &sim->fluid));
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));

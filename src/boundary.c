@@ -9,23 +9,31 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(PetscMemzero(b, sizeof(*b)));
   b->walls  = SPH_BOUNDARY_DYNAMIC;
   b->bodies = SPH_BOUNDARY_EXTRAPOLATED;
+  b->repulsion = 0.1;
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
   PetscCall(PetscOptionsEnum("-sph_boundary_bodies", "Pressure of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->bodies, (PetscEnum *)&b->bodies, NULL));
+  PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - r/r0)^2 per unit mass within r0 = dp/2 of a surface sphere [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscOptionsEnd();
+  PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscInt nb, const PetscReal g[3])
+PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscInt nb, const PetscReal g[3], const SphFluid *fl)
 {
   PetscFunctionBeginUser;
   b->extrap[SPH_KIND_FIXED]  = (PetscBool)(has_fluid && b->walls == SPH_BOUNDARY_EXTRAPOLATED);
   b->extrap[SPH_KIND_MOVING] = (PetscBool)(has_fluid && nb > 0 && b->bodies == SPH_BOUNDARY_EXTRAPOLATED);
   b->active                  = (PetscBool)(b->extrap[SPH_KIND_FIXED] || b->extrap[SPH_KIND_MOVING]);
   b->nb                      = nb;
+  b->repel                   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
+  b->rep_r0                  = 0.5 * fl->dp;
+  b->rep_K                   = b->repulsion * fl->c0 * fl->c0 / fl->dp;
   for (int d = 0; d < 3; d++) b->g[d] = g[d];
   PetscCall(PetscFree(b->acc));
+  PetscCall(PetscFree(b->rep_ft));
   if (nb) PetscCall(PetscCalloc1(12 * nb, &b->acc));
+  if (b->repel) PetscCall(PetscCalloc1(6 * nb, &b->rep_ft));
   PetscFunctionReturn(0);
 }
 
@@ -33,6 +41,7 @@ PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies]));
+  if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a surface sphere, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
 }
 
@@ -40,6 +49,7 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree(b->acc));
+  PetscCall(PetscFree(b->rep_ft));
   PetscFunctionReturn(0);
 }
 
@@ -127,5 +137,67 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   }
   PetscCall(PetscLogFlops(20.0 * npairs));
   PetscCall(PetscLogEventEnd(SPH_BoundaryPressure, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* One water-sphere pair (a water, b sphere): the repulsion above. The water's share goes into its
+   rate, the sphere's into F (a force); returns whether they were in range. */
+static inline int RepelPair(const SphBoundary *bd, const SphPairSet *A, PetscInt a, PetscReal *acca, const PetscReal xb[3], PetscReal F[3])
+{
+  const PetscReal d[3] = {A->x[3 * a] - xb[0], A->x[3 * a + 1] - xb[1], A->x[3 * a + 2] - xb[2]};
+  const PetscReal r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r0 = bd->rep_r0;
+  if (r2 >= r0 * r0 || r2 < 1e-24 * r0 * r0) return 0;
+  const PetscReal r = PetscSqrtReal(r2), e = 1.0 - r / r0, s = bd->rep_K * e * e / r, sm = s * A->m[a];
+  for (int k = 0; k < 3; k++) {
+    acca[3 * a + k] += s * d[k];
+    F[k] -= sm * d[k];
+  }
+  return 1;
+}
+
+PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscReal *const acc[2])
+{
+  const PetscInt sk = SphBodiesDEMKind(bs);
+  PetscLogDouble n = 0;
+
+  PetscFunctionBeginUser;
+  if (!bd->repel) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_BodyRepulsion, 0, 0, 0, 0));
+  PetscCall(PetscArrayzero(bd->rep_ft, 6 * bd->nb));
+  /* owned cells only, whose 27 neighbours are all owned or ghost cells: an owned sphere pairs with
+     the water of every neighbour and takes its reaction; owned water pairs with the spheres of ghost
+     neighbours, whose reaction their own rank takes (there the water is the ghost) */
+  for (PetscInt a = 0; a < g->nactive_owned; a++) {
+    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
+    for (PetscInt i = i0; i < i1; i++) {
+      const PetscInt kind = set[0].kind[i];
+      if (kind == SPH_KIND_FLUID) {
+        for (int k = 0; k < 27; k++) {
+          const PetscInt cb = c + g->full[k];
+          if (g->owner[cb] == g->rank) continue;
+          const SphPairSet *B = &set[1];
+          for (PetscInt j = g->start[cb] + g->count[cb] - 1; j >= g->start[cb] && B->kind[j] != SPH_KIND_FLUID; j--) {
+            PetscReal F[3] = {0, 0, 0};
+            if (B->kind[j] == sk) n += RepelPair(bd, &set[0], i, acc[0], &B->x[3 * j], F);
+          }
+        }
+      } else if (kind == sk) {
+        const PetscReal *xi = &set[0].x[3 * i], *X = bs->b[f->body[i]].x;
+        const PetscReal  r[3] = {xi[0] - X[0], xi[1] - X[1], xi[2] - X[2]};
+        PetscReal        F[3] = {0, 0, 0}, T[3], *ft = &bd->rep_ft[6 * f->body[i]];
+        for (int k = 0; k < 27; k++) {
+          const PetscInt    cb = c + g->full[k];
+          const int         sB = g->owner[cb] == g->rank ? 0 : 1;
+          const SphPairSet *B  = &set[sB];
+          const PetscInt    j1 = g->start[cb] + g->count[cb];
+          for (PetscInt j = g->start[cb]; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) n += RepelPair(bd, B, j, acc[sB], xi, F);
+        }
+        Cross(r, F, T);
+        for (int d = 0; d < 3; d++) { ft[d] += F[d]; ft[3 + d] += T[d]; }
+      }
+    }
+  }
+  PetscCall(PetscLogFlops(20.0 * n));
+  PetscCall(PetscLogEventEnd(SPH_BodyRepulsion, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -320,7 +320,7 @@ static inline void Cross(const PetscReal a[3], const PetscReal b[3], PetscReal c
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields *f, const SphHalo *h, const PetscReal *acc, PetscReal tau, PetscReal dt)
+PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields *f, const SphHalo *h, const PetscReal *acc, const PetscReal *extra, PetscReal tau, PetscReal dt)
 {
   const PetscInt nb = bs->n;
   PetscInt       start, len;
@@ -353,6 +353,7 @@ PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields 
       Cross(r, Fi, Ti);
       for (int d = 0; d < 3; d++) { ff[6 * k + d] += Fi[d]; ff[6 * k + 3 + d] += Ti[d]; }
     }
+    if (extra) for (PetscInt k = 0; k < 6 * nb; k++) ff[k] += extra[k];
     PetscCall(PetscLogEventEnd(SPH_BodyFluidForce, 0, 0, 0, 0));
   }
   /* contact: only what the broad phase left (no wall or body in reach: no search at all) */

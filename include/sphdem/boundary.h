@@ -29,11 +29,16 @@ typedef struct {
   PetscReal      *acc;       /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
   PetscInt        nb;
   PetscReal       g[3];
+  PetscReal       repulsion; /* -sph_body_repulsion: strength beta of the water-body repulsion (0: off) */
+  PetscBool       repel;     /* the repulsion runs: water, bodies and beta > 0 */
+  PetscReal       rep_r0, rep_K; /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
+  PetscReal      *rep_ft;    /* [6 nb] this rank's share of each body's repulsion force and torque */
 } SphBoundary;
 
 PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);
-/* has_fluid: the scene holds water (nothing to extrapolate otherwise); nb: bodies. */
-PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscInt nb, const PetscReal g[3]);
+/* has_fluid: the scene holds water (nothing to extrapolate otherwise); nb: bodies; fl: the fluid
+   (set up: dp and c0 scale the repulsion). */
+PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
 PETSC_EXTERN PetscErrorCode SphBoundaryView(const SphBoundary *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
 /* Density and pressure of the owned extrapolated boundary particles of f from the fluid of both sets
@@ -41,6 +46,19 @@ PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
    last totals bs->F, bs->T (the previous force evaluation). The ghosts' copies are stale afterwards:
    refresh them (SphHaloUpdateDensity) before the sweep. */
 PETSC_EXTERN PetscErrorCode SphBoundaryExtrapolate(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs);
+/* Water kept out of bodies: a short-range repulsion between each water particle a and each surface
+   sphere b of a body (kind sphere_kind) closer than r0 = dp/2,
+     F_ab = m_a beta (c0^2 / dp) (1 - r/r0)^2 (x_a - x_b) / r   on a, and -F_ab on b (Newton's third law,
+   summed per body into rep_ft, force and torque about the centre, over the owned spheres: it is
+   part of the fluid force of eq. 10, SphCouplingForces adds it). Water at rest sits at about dp/2
+   from a body's surface and feels nothing; the force grows smoothly (zero with zero slope at r0) as a
+   particle comes closer, like the pressure of a compressed particle (Tait, linearised: rho c0^2
+   times the strain). Why: the extrapolated pressure (above) is the water's own, and where the water
+   runs along a face its pressure falls to about 0 and nothing stops a particle drifting through
+   the surface (doc/equations.md). Adds the water's share to the rates acc[0] (owned, per unit mass)
+   and acc[1] (ghosts: discarded); pairs with an owned particle only, each counted once per rank.
+   f: the owned fields (the spheres' body index), bs: the bodies (centres). */
+PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscReal *const acc[2]);
 /* Does a particle of this kind integrate continuity (fluid, dynamic boundary)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {

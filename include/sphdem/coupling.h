@@ -44,9 +44,11 @@ PETSC_EXTERN PetscErrorCode SphCouplingSetUp(SphCoupling *, const SphBodies *, c
 PETSC_EXTERN PetscErrorCode SphCouplingDestroy(SphCoupling *);
 /* Totals of one evaluation into bs->Ff, Tf, Fc, Tc, F, T. f: owned fields (positions and velocities
    of the surface particles placed for this evaluation); h: ghosts (refreshed); acc: the sweep's
-   acceleration of the owned particles (without gravity), NULL without fluid; tau: time since the
+   acceleration of the owned particles (without gravity), NULL without fluid; extra: [6 nb] more of
+   the fluid's force and torque on each body from this rank (the water-body repulsion, boundary.h),
+   or NULL; tau: time since the
    start of the step (tangential springs), dt: the step. Collective. */
-PETSC_EXTERN PetscErrorCode SphCouplingForces(SphCoupling *, SphBodies *, const SphFields *f, const SphHalo *h, const PetscReal *acc, PetscReal tau, PetscReal dt);
+PETSC_EXTERN PetscErrorCode SphCouplingForces(SphCoupling *, SphBodies *, const SphFields *f, const SphHalo *h, const PetscReal *acc, const PetscReal *extra, PetscReal tau, PetscReal dt);
 /* End of a step: keep the tangential springs of the step's last evaluation. */
 PETSC_EXTERN PetscErrorCode SphCouplingCommit(SphCoupling *);
 /* Largest accurate step of the contact springs [s]: (contact time pi sqrt(m* / kn)) / steps, over the
