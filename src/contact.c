@@ -474,12 +474,13 @@ void SphContactForceTorques(const SphContactForce *f, const SphBody *A, const Sp
 PetscErrorCode SphContactEvaluate(SphContact *c, const SphBody bodies[], const SphPatchList *l, PetscReal tau, PetscReal dt, PetscReal Fc[], PetscReal Tc[])
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(SPH_ContactLaw, 0, 0, 0, 0));
   PetscCheck(c->zeta || c->nbodies == 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Call SphContactSetUp before SphContactEvaluate");
   PetscCheck(tau >= 0 && tau <= dt, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SphContactEvaluate: tau %g must be in [0, dt = %g]", (double)tau, (double)dt);
   PetscCall(PetscArrayzero(Fc, 3 * c->nbodies));
   PetscCall(PetscArrayzero(Tc, 3 * c->nbodies));
   PetscCall(SphContactHistoryBeginEvaluation(&c->hist));
+  if (!l->n) PetscFunctionReturn(0); /* nothing touches: the law is not evaluated (nor logged) */
+  PetscCall(PetscLogEventBegin(SPH_ContactLaw, 0, 0, 0, 0));
   for (PetscInt i = 0; i < l->n; i++) {
     PetscInt        a, b;
     PetscReal       xi[3], TA[3], TB[3];

@@ -75,3 +75,21 @@ sphdem_scene_bad(effect_no_water "Option -sph_nu was given, but this scene has n
 sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
+
+# Only the effects a scene calls for run (issue 4): -log_view lists an event only once it is called,
+# so check_log_events.py reads which physics ran. Water without bodies: no boundary extrapolation,
+# repulsion, body motion, coupling or contact. The sphere drop, no water, started 2 mm above the
+# floor and run for 0.05 s (1 bounce): bodies and contact, no SPH sweep and nothing of the water's. A body held in
+# water, out of reach of the walls: extrapolation, repulsion and the fluid force, no contact; with
+# -sph_body_repulsion 0 the repulsion is never called.
+set(chk_ev ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_events.py)
+set(body_ev SphBodyMotion,SphBodyReduce)
+add_test(NAME effects_water_only COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate --off SphBoundaryPres,SphBodyRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view)
+add_test(NAME effects_dem_only COMMAND ${chk_ev} --on ${body_ev},SphContactSearch,SphContactLaw --off SphFluidPairs,SphBoundaryPres,SphBodyRepulsion,SphBodyFluidForce --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -body0_position 0,0,0.052 -ts_max_time 0.05 -out_none -log_view)
+add_test(NAME effects_body_in_water COMMAND ${chk_ev} --on SphFluidPairs,SphBoundaryPres,SphBodyRepulsion,SphBodyFluidForce,${body_ev} --off SphContactSearch,SphContactLaw --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view)
+add_test(NAME effects_repulsion_off COMMAND ${chk_ev} --on SphBoundaryPres,SphBodyFluidForce --off SphBodyRepulsion --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view -sph_body_repulsion 0)
+set_tests_properties(effects_water_only effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
