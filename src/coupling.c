@@ -105,7 +105,10 @@ static PetscBool WallInReach(const SphCoupling *c, const SphBodies *bs, PetscInt
 PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, PetscReal steps, PetscReal dt_other, PetscReal *dt)
 {
   const PetscInt  nb = bs->n;
-  const PetscReal look = 2.0 * (dt_other < PETSC_MAX_REAL ? dt_other : 0.0);
+  /* with no other limit (no water) nothing would bound a step taken while no contact is in reach:
+     then every pair counts, as if in contact (a DEM-only scene is cheap) */
+  const PetscBool all  = (PetscBool)(dt_other >= PETSC_MAX_REAL);
+  const PetscReal look = 2.0 * (all ? 0.0 : dt_other);
   PetscReal       om2 = 0, kn, mu, zeta, ms;
 
   PetscFunctionBeginUser;
@@ -113,7 +116,7 @@ PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, Pe
     const SphBody  *A  = &bs->b[a];
     const PetscReal va = PetscSqrtReal(A->v[0] * A->v[0] + A->v[1] * A->v[1] + A->v[2] * A->v[2]) + PetscSqrtReal(A->w[0] * A->w[0] + A->w[1] * A->w[1] + A->w[2] * A->w[2]) * bs->rbound[a];
     for (PetscInt w = 0; w < c->walls.nwalls; w++)
-      if (WallInReach(c, bs, a, w, c->reach + va * look)) {
+      if (all || WallInReach(c, bs, a, w, c->reach + va * look)) {
         SphContactPairMaterial(&c->contact, bs->b, a, nb + w, &kn, &mu, &zeta, &ms);
         if (ms < PETSC_MAX_REAL) om2 = PetscMax(om2, kn / ms);
       }
@@ -122,7 +125,7 @@ PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, Pe
       const PetscReal vb = PetscSqrtReal(B->v[0] * B->v[0] + B->v[1] * B->v[1] + B->v[2] * B->v[2]) + PetscSqrtReal(B->w[0] * B->w[0] + B->w[1] * B->w[1] + B->w[2] * B->w[2]) * bs->rbound[b];
       const PetscReal R = bs->rbound[a] + bs->rbound[b] + c->reach + (va + vb) * look;
       const PetscReal dx = A->x[0] - B->x[0], dy = A->x[1] - B->x[1], dz = A->x[2] - B->x[2];
-      if (dx * dx + dy * dy + dz * dz > R * R) continue;
+      if (!all && dx * dx + dy * dy + dz * dz > R * R) continue;
       SphContactPairMaterial(&c->contact, bs->b, a, b, &kn, &mu, &zeta, &ms);
       if (ms < PETSC_MAX_REAL) om2 = PetscMax(om2, kn / ms);
     }

@@ -52,6 +52,7 @@ PETSC_EXTERN PetscErrorCode SphCouplingForces(SphCoupling *, SphBodies *, const 
 /* End of a step: keep the tangential springs of the step's last evaluation. */
 PETSC_EXTERN PetscErrorCode SphCouplingCommit(SphCoupling *);
 /* Largest accurate step of the contact springs [s]: (contact time pi sqrt(m* / kn)) / steps, over the
-   pairs that may touch within two steps of dt_other (the other limits; PETSC_MAX_REAL if none). */
+   pairs that may touch within two steps of dt_other (the other limits), or over every pair when
+   dt_other is PETSC_MAX_REAL (no other limit: nothing else would bound a step in free flight). */
 PETSC_EXTERN PetscErrorCode SphCouplingStableDt(const SphCoupling *, const SphBodies *, PetscReal steps, PetscReal dt_other, PetscReal *dt);
 #endif
