@@ -70,6 +70,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-sph_body_repulsion", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
+    {"-sph_boundary_body_acceleration", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_particle_mass", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-contact_damping", bodies, "bodies (-body_count)"},
     {"-ts_contact_steps", bodies, "bodies (-body_count)"},

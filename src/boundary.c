@@ -10,9 +10,11 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   b->walls  = SPH_BOUNDARY_DYNAMIC;
   b->bodies = SPH_BOUNDARY_EXTRAPOLATED;
   b->repulsion = 0.1;
+  b->body_accel = PETSC_FALSE; /* the lagged acceleration feeds back: unstable for light bodies (boundary.h) */
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
   PetscCall(PetscOptionsEnum("-sph_boundary_bodies", "Pressure of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->bodies, (PetscEnum *)&b->bodies, NULL));
+  PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - r/r0)^2 per unit mass within r0 = dp/2 of a surface sphere [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscOptionsEnd();
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
@@ -40,7 +42,7 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscInt nb
 PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies]));
+  PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s%s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies], b->bodies == SPH_BOUNDARY_EXTRAPOLATED ? (b->body_accel ? " (with the body's acceleration)" : " (without the body's lagged acceleration)") : ""));
   if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a surface sphere, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
 }
@@ -74,8 +76,8 @@ static void BodyAccelerations(SphBoundary *bd, const SphBodies *bs)
     for (int i = 0; i < 3; i++) ab[i] = b->Ibinv[3 * i] * tb[0] + b->Ibinv[3 * i + 1] * tb[1] + b->Ibinv[3 * i + 2] * tb[2];
     for (int i = 0; i < 3; i++) al[i] = R[3 * i] * ab[0] + R[3 * i + 1] * ab[1] + R[3 * i + 2] * ab[2];
     for (int d = 0; d < 3; d++) {
-      A[d] = b->fixed[d] ? 0.0 : F[d] / b->mass + b->g[d];
-      if (b->fixed[3 + d]) al[d] = 0.0;
+      A[d] = b->fixed[d] || !bd->body_accel ? 0.0 : F[d] / b->mass + b->g[d];
+      if (b->fixed[3 + d] || !bd->body_accel) al[d] = 0.0;
       w[d] = b->w[d];
       x[d] = b->x[d];
     }

@@ -5,8 +5,12 @@
      (eq. 4) with its fluid neighbours and takes the Tait pressure (eq. 6), never below rho0.
    extrapolated (Adami, Hu and Adams 2012, J. Comput. Phys. 231): its pressure is read from the water
      around it each force evaluation, p_b = (sum_a p_a W_ab + (g - a_b) . sum_a rho_a (x_b - x_a) W_ab)
-     / sum_a W_ab, a_b the acceleration of the wall point (a body's, rigid), never below 0, and its
-     density follows from eq. 6 inverted. No memory: a body that moves through the water, enters or
+     / sum_a W_ab, a_b the acceleration of the wall point, never below 0, and its density follows
+     from eq. 6 inverted. For a body point a_b is its centripetal acceleration; its linear and
+     angular acceleration (A + alpha x r, known only from the evaluation before) are added with
+     -sph_boundary_body_acceleration: off by default, because that lag feeds the body's acceleration
+     back into its force with a gain of about rho A_face d / M, which above 1 grows from step to step
+     (a 100 kg/m^3 box was thrown out of its tank; doc/equations.md). No memory: a body that moves through the water, enters or
      leaves it carries no density built up on the way.
    Why bodies default to extrapolated: their boundary particles meet fresh water all the time (the
    falling cube's front face, the rising block's surface crossing), and the continuity of a dynamic
@@ -29,6 +33,7 @@ typedef struct {
   PetscReal      *acc;       /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
   PetscInt        nb;
   PetscReal       g[3];
+  PetscBool       body_accel; /* -sph_boundary_body_acceleration: a_b with the body's lagged A, alpha */
   PetscReal       repulsion; /* -sph_body_repulsion: strength beta of the water-body repulsion (0: off) */
   PetscBool       repel;     /* the repulsion runs: water, bodies and beta > 0 */
   PetscReal       rep_r0, rep_K; /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
