@@ -4,6 +4,18 @@
 #                         particle, the reason, the step and the time, writes the failed state, exit != 0
 #   stability_dt_refused  a fixed step above the stability limit is refused before it blows up
 #   scene_stability_many  twenty spheres colliding in a box on 2 ranks: finite, inside, apart
+# and the hard cases of issue 4 part 3, one scene each (tests/scenes/stability_*.opts, coarse: dp =
+# 10 mm), checked by tests/check_stability.py (its docstrings give each physics and tolerance):
+#   scene_stability_tank_rest       water at rest for 20,000 steps: none lost, quiet, no drift
+#   scene_stability_dam_break       violent dam break: finite, none through a wall, density, energy
+#   scene_stability_dense_solid     steel box thrown at 2 m/s through water: no tunnelling, rests
+#   scene_stability_light_solid     100 kg/m^3 box from the bottom: rises, floats at its draft
+#   scene_stability_stack           three boxes stacked in water for 1 s: no creep, no jitter
+#   scene_stability_bodies_in_flow  twenty spheres and cubes in a dam break: none through another
+#   scene_stability_splash_out      water falling out of the domain: removed, counted, run goes on
+#   scene_stability_empty_rank      3 ranks, one of them owning nothing: runs, matches 1 rank
+#   scene_stability_body_all_ranks  a body on every rank of 2 and 3: runs, matches 1 rank
+# The full-size versions: job_scripts/stress.sh (doc/stability.md).
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts)
 add_test(NAME stability_guard COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py
          "--expect=failed the guard at step 1, t = 0.00025 s; first: particle [0-9]+, density .* outside rho0" --
@@ -21,3 +33,110 @@ sphdem_scene_run(stability_many np2 2 300 -options_file ${SPHDEM_SCENES}/bodies_
 add_test(NAME scene_stability_many_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_bodies.py many ${SPHDEM_SCENE_OUT}/scene_stability_many/np2)
 set_tests_properties(scene_stability_many_check PROPERTIES FIXTURES_REQUIRED scene_stability_many TIMEOUT 60 LABELS stability)
 set_tests_properties(scene_stability_many_np2 PROPERTIES LABELS stability)
+
+# ---------------------------------------------------------------------------------------------------
+# The hard cases (issue 4 part 3). sphdem_stability(case np timeout [options]) runs
+# tests/scenes/stability_<case>.opts on np ranks into build/tests/scene_stability_<case>/np<np>;
+# sphdem_stability_check(name fixture command...) adds test scene_stability_<name>, a Python check
+# of the fixture's runs.
+set(stab ${CMAKE_CURRENT_SOURCE_DIR}/check_stability.py)
+set(chk_bodies ${CMAKE_CURRENT_SOURCE_DIR}/check_bodies.py)
+function(sphdem_stability case np timeout)
+  sphdem_scene_run(stability_${case} np${np} ${np} ${timeout} -options_file ${SPHDEM_SCENES}/stability_${case}.opts ${ARGN})
+  set_tests_properties(scene_stability_${case}_np${np} PROPERTIES LABELS stability)
+endfunction()
+function(sphdem_stability_check name fixture)
+  add_test(NAME scene_stability_${name} COMMAND ${SPHDEM_PYTHON} ${ARGN})
+  set_tests_properties(scene_stability_${name} PROPERTIES FIXTURES_REQUIRED ${fixture} TIMEOUT 120 LABELS stability)
+endfunction()
+set(sd ${SPHDEM_SCENE_OUT})
+
+# Water at rest, 20,000 fixed steps of 3e-4 s (6 s): count constant; largest speed after the first
+# 10 % below 5 % of sqrt(g H) and the RMS speed below 2 % (measured 3.0 %, 1.1 %); in the last file
+# p - rho0 g (H - z) within 0.15 rho0 g H on the mean and 0.1 in spread (measured 0.079, 0.030);
+# centre of mass drift below 0.1 dp (measured 0.021 dp up), free surface below 0.5 dp (0.12 dp).
+sphdem_scene_clean(stability_tank_rest)
+sphdem_stability(tank_rest 2 900)
+sphdem_stability_check(tank_rest_check scene_stability_tank_rest ${stab} tank_rest ${sd}/scene_stability_tank_rest/np2 --depth 0.05 --dp 0.01)
+
+# Violent dam break, 0.6 s: finite; no water centre more than dp/2 beyond a wall (measured 0.19 dp);
+# density in [0.9, 1.2] rho0 (measured [0.977, 1.022]); energy never above its start by more than 1 %
+# of what the collapse can release (measured 0.4 %, in the first steps); the surge reached the far
+# wall and ran up it.
+sphdem_scene_clean(stability_dam_break)
+sphdem_stability(dam_break 2 900)
+sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/np2 --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01)
+
+# Steel box thrown down at 2 m/s: lowest corner never deeper in the floor than v sqrt(M/kn)
+# (measured 0.49 of it), at rest on the floor at the end, no water particle deeper than dp/2 inside
+# it in any file (with -sph_body_repulsion 1, set by the scene: with the default 0.1 the impact
+# drives 2 to 6 water particles into the box; see tests/scenes/stability_dense_solid.opts).
+sphdem_scene_clean(stability_dense_solid)
+sphdem_stability(dense_solid 2 900)
+sphdem_stability_check(dense_solid_check scene_stability_dense_solid ${stab} dense_solid ${sd}/scene_stability_dense_solid/np2 --size 0.03,0.03,0.03 --density 7800 --throw 2 --dp 0.01)
+
+# Light box rising from the bottom: floats at the Archimedes height of the run's own water within
+# 0.25 dp, heave range below 0.25 dp over the last 0.3 s, never out of the tank (it was thrown out
+# of it with the body's lagged acceleration in its boundary pressure: tests/scenes/stability_light_solid.opts).
+sphdem_scene_clean(stability_light_solid)
+sphdem_stability(light_solid 2 900)
+sphdem_stability_check(light_solid_check scene_stability_light_solid ${stab} light_solid ${sd}/scene_stability_light_solid/np2
+                       --size 0.05,0.05,0.03 --mass 0.0075 --tank-area 0.0064 --body-area 0.0025 --height 0.03 --hi 0.08,0.08,0.12 --tol 0.25 --dp 0.01)
+
+# Three stacked boxes in water, 1 s: each centre within 0.1 dp over the last half (measured 0.002 dp),
+# the largest speed of the last quarter not above the second quarter's (measured at most 0.22 of it) or
+# below 1 mm/s; the top box still where it was stacked (measured 0.11 dp lower: the static overlaps).
+sphdem_scene_clean(stability_stack)
+sphdem_stability(stack 2 900)
+sphdem_stability_check(stack_check scene_stability_stack ${stab} stack ${sd}/scene_stability_stack/np2 --top 0.085 --dp 0.01)
+
+# Twenty bodies in a dam break, 0.3 s: finite, none into a wall or another by more than half its
+# smallest half size at any row (measured: 0.07 into a wall; the closest pair 0.28 of it apart, as
+# body-body contact starts a surface spacing dp/2 early); the flow carried them (up to 9 dp).
+sphdem_scene_clean(stability_bodies_in_flow)
+sphdem_stability(bodies_in_flow 2 900)
+sphdem_stability_check(bodies_in_flow_check scene_stability_bodies_in_flow ${stab} bodies_in_flow ${sd}/scene_stability_bodies_in_flow/np2
+                       --opts ${SPHDEM_SCENES}/stability_bodies_in_flow.opts --hi 0.24,0.08,0.16 --tol 0.5 --dp 0.01)
+
+# Water falling off a slab and out of the domain: the run exits 0 and its log reports the
+# particles removed, equal to the drop of the count from the first file to the last diagnostics row.
+set(so_dir ${sd}/scene_stability_splash_out/np2)
+sphdem_scene_clean(stability_splash_out)
+add_test(NAME scene_stability_splash_out_np2 COMMAND sh -c
+         "mkdir -p '${so_dir}' && ${SPHDEM_MPIEXEC_STR} -n 2 '$<TARGET_FILE:sphdem>' -options_file '${SPHDEM_SCENES}/stability_splash_out.opts' -out_dir '${so_dir}' > '${so_dir}/run.log' 2>&1; rc=$?; cat '${so_dir}/run.log'; exit $rc")
+set_tests_properties(scene_stability_splash_out_np2 PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 300 LABELS stability
+                     FIXTURES_REQUIRED scene_stability_splash_out_clean FIXTURES_SETUP scene_stability_splash_out)
+sphdem_stability_check(splash_out_check scene_stability_splash_out ${stab} splash_out ${so_dir} ${so_dir}/run.log)
+
+# A rank with no particle: the 3-rank run (SPHDEM_MPIEXEC has --oversubscribe) has a file where
+# fewer than 3 ranks own particles, loses nothing, and matches the 1-rank run to 1e-9 of each
+# field's scale (check_ranks.py, which also requires the fluid on two ranks at the end).
+sphdem_scene_clean(stability_empty_rank)
+foreach(np 1 3)
+  sphdem_stability(empty_rank ${np} 300)
+endforeach()
+sphdem_stability_check(empty_rank_check scene_stability_empty_rank ${stab} empty_rank ${sd}/scene_stability_empty_rank/np3 --np 3)
+sphdem_stability_check(empty_rank_agree scene_stability_empty_rank ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py --rtol 1e-9
+                       ${sd}/scene_stability_empty_rank/np1 ${sd}/scene_stability_empty_rank/np3)
+
+# A body on every rank: in every file of the 2- and 3-rank runs its surface particles lie on every
+# rank; its trajectory (centre, velocity, angular velocity) is the 1-rank one within 1e-8 of each
+# column's scale (measured 7.8e-12 on 2 ranks, 9.8e-12 on 3, over the 750 fixed steps: summation
+# order only).
+sphdem_scene_clean(stability_body_all_ranks)
+foreach(np 1 2 3)
+  sphdem_stability(body_all_ranks ${np} 300)
+endforeach()
+set(bar ${sd}/scene_stability_body_all_ranks)
+sphdem_stability_check(body_all_ranks_check scene_stability_body_all_ranks ${stab} body_all_ranks ${bar}/np2 ${bar}/np3 --np 2,3)
+foreach(np 2 3)
+  sphdem_stability_check(body_all_ranks_agree_np${np} scene_stability_body_all_ranks ${chk_bodies} agree ${bar}/np1 ${bar}/np${np} --rtol 1e-8)
+endforeach()
+
+# A body in free flight with no water and nothing in reach: the adaptive step is still bounded (by
+# the contact step of every pair; it was unbounded, dt = 1.8e305 s, and the body non-finite at step
+# 0). Thrown up at 1 m/s from z = 0.05 m for 0.1 s: z = 0.05 + 0.1 - g 0.01 / 2 = 0.100950 m.
+add_test(NAME stability_free_flight_dt COMMAND ${SPHDEM_MPIEXEC} -n 1 $<TARGET_FILE:sphdem> -dp 0.01 -tank_size 0.2,0.2,0.3 -body_count 1
+         -body0_radius 0.02 -body0_density 1000 -body0_position 0.1,0.1,0.05 -body0_velocity 0,0,1 -ts_max_time 0.1 -out_none)
+set_tests_properties(stability_free_flight_dt PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 1 TIMEOUT 60 LABELS stability
+                     PASS_REGULAR_EXPRESSION "body 0: x \\(0\\.10000, 0\\.10000, 0\\.1009[45]\\) m")
