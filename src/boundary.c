@@ -142,17 +142,23 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   PetscFunctionReturn(0);
 }
 
-/* One water-sphere pair (a water, b sphere): the repulsion above. The water's share goes into its
-   rate, the sphere's into F (a force); returns whether they were in range. */
-static inline int RepelPair(const SphBoundary *bd, const SphPairSet *A, PetscInt a, PetscReal *acca, const PetscReal xb[3], PetscReal F[3])
+/* One water-sphere pair (a water particle of set A, b a sphere of set B): the repulsion above. The
+   water's share goes into its rate; the sphere's, a force with its torque about its body's centre
+   X, into ft when the sphere is owned (ft not NULL). Returns whether they were in range. */
+static inline int RepelPair(const SphBoundary *bd, const SphPairSet *A, PetscInt a, PetscReal *acca, const SphPairSet *B, PetscInt b, const PetscReal X[3], PetscReal *ft)
 {
-  const PetscReal d[3] = {A->x[3 * a] - xb[0], A->x[3 * a + 1] - xb[1], A->x[3 * a + 2] - xb[2]};
-  const PetscReal r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r0 = bd->rep_r0;
+  const PetscReal *xb = &B->x[3 * b];
+  const PetscReal  d[3] = {A->x[3 * a] - xb[0], A->x[3 * a + 1] - xb[1], A->x[3 * a + 2] - xb[2]};
+  const PetscReal  r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r0 = bd->rep_r0;
   if (r2 >= r0 * r0 || r2 < 1e-24 * r0 * r0) return 0;
-  const PetscReal r = PetscSqrtReal(r2), e = 1.0 - r / r0, s = bd->rep_K * e * e / r, sm = s * A->m[a];
-  for (int k = 0; k < 3; k++) {
-    acca[3 * a + k] += s * d[k];
-    F[k] -= sm * d[k];
+  const PetscReal r = PetscSqrtReal(r2), e = 1.0 - r / r0, s = bd->rep_K * e * e / r;
+  for (int k = 0; k < 3; k++) acca[3 * a + k] += s * d[k];
+  if (ft) {
+    const PetscReal sm = s * A->m[a], F[3] = {-sm * d[0], -sm * d[1], -sm * d[2]};
+    const PetscReal rb[3] = {xb[0] - X[0], xb[1] - X[1], xb[2] - X[2]};
+    PetscReal       T[3];
+    Cross(rb, F, T);
+    for (int k = 0; k < 3; k++) { ft[k] += F[k]; ft[3 + k] += T[k]; }
   }
   return 1;
 }
@@ -166,37 +172,30 @@ PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPair
   if (!bd->repel) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_BodyRepulsion, 0, 0, 0, 0));
   PetscCall(PetscArrayzero(bd->rep_ft, 6 * bd->nb));
-  /* owned cells only, whose 27 neighbours are all owned or ghost cells: an owned sphere pairs with
-     the water of every neighbour and takes its reaction; owned water pairs with the spheres of ghost
-     neighbours, whose reaction their own rank takes (there the water is the ghost) */
+  /* cell pairs (owned cell c, each of its 27 neighbours cb): the spheres of c with the water of cb
+     (c's rank takes their reaction), and, where cb is a ghost cell, the water of c with the spheres
+     of cb (their own rank takes the reaction; there the water is the ghost). Two owned particles
+     are then paired once, from the sphere's cell. A cell holds its water first (domain.c), the rest
+     after it: its spheres are found in that tail. */
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
-    for (PetscInt i = i0; i < i1; i++) {
-      const PetscInt kind = set[0].kind[i];
-      if (kind == SPH_KIND_FLUID) {
-        for (int k = 0; k < 27; k++) {
-          const PetscInt cb = c + g->full[k];
-          if (g->owner[cb] == g->rank) continue;
-          const SphPairSet *B = &set[1];
-          for (PetscInt j = g->start[cb] + g->count[cb] - 1; j >= g->start[cb] && B->kind[j] != SPH_KIND_FLUID; j--) {
-            PetscReal F[3] = {0, 0, 0};
-            if (B->kind[j] == sk) n += RepelPair(bd, &set[0], i, acc[0], &B->x[3 * j], F);
-          }
-        }
-      } else if (kind == sk) {
-        const PetscReal *xi = &set[0].x[3 * i], *X = bs->b[f->body[i]].x;
-        const PetscReal  r[3] = {xi[0] - X[0], xi[1] - X[1], xi[2] - X[2]};
-        PetscReal        F[3] = {0, 0, 0}, T[3], *ft = &bd->rep_ft[6 * f->body[i]];
-        for (int k = 0; k < 27; k++) {
-          const PetscInt    cb = c + g->full[k];
-          const int         sB = g->owner[cb] == g->rank ? 0 : 1;
-          const SphPairSet *B  = &set[sB];
-          const PetscInt    j1 = g->start[cb] + g->count[cb];
-          for (PetscInt j = g->start[cb]; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) n += RepelPair(bd, B, j, acc[sB], xi, F);
-        }
-        Cross(r, F, T);
-        for (int d = 0; d < 3; d++) { ft[d] += F[d]; ft[3 + d] += T[d]; }
+    const PetscInt c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
+    PetscInt       cf = c0; /* end of c's water */
+    while (cf < c1 && set[0].kind[cf] == SPH_KIND_FLUID) cf++;
+    for (int k = 0; k < 27; k++) {
+      const PetscInt    cb = c + g->full[k], b0 = g->start[cb], b1 = b0 + g->count[cb];
+      const int         sB = g->owner[cb] == g->rank ? 0 : 1;
+      const SphPairSet *B  = &set[sB];
+      if (!g->count[cb]) continue;
+      for (PetscInt i = cf; i < c1; i++) {
+        if (set[0].kind[i] != sk) continue;
+        const PetscInt k_b = f->body[i];
+        for (PetscInt j = b0; j < b1 && B->kind[j] == SPH_KIND_FLUID; j++) n += RepelPair(bd, B, j, acc[sB], &set[0], i, bs->b[k_b].x, &bd->rep_ft[6 * k_b]);
       }
+      if (sB && cf > c0)
+        for (PetscInt j = b1 - 1; j >= b0 && B->kind[j] != SPH_KIND_FLUID; j--) {
+          if (B->kind[j] != sk) continue;
+          for (PetscInt i = c0; i < cf; i++) n += RepelPair(bd, &set[0], i, acc[0], B, j, NULL, NULL);
+        }
     }
   }
   PetscCall(PetscLogFlops(20.0 * n));
