@@ -136,6 +136,10 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, P
       bs->nsurf_total += bs->nsurf[k];
     }
     bs->xoff[bs->n] = bs->nsurf_total;
+    /* mesh bodies: a distance grid at half the surface spacing, reaching the water-body repulsion's
+       range (dp/2) and a spacing beyond the surface */
+    PetscCall(PetscCalloc1(bs->n, &bs->dist));
+    for (PetscInt k = 0; k < bs->n; k++) PetscCall(SphDistanceGridBuild(&bs->b[k], 0.5 * bs->spacing, 0.5 * dp + bs->spacing, SPH_DISTANCE_GRID_MAX_NODES, &bs->dist[k], &bs->dist_grew));
     PetscCall(PetscMalloc1(3 * bs->nsurf_total, &bs->xb));
     for (PetscInt k = 0; k < bs->n; k++) {
       PetscCall(PetscArraycpy(bs->xb + 3 * bs->xoff[k], xs[k], 3 * bs->nsurf[k]));
@@ -189,6 +193,7 @@ PetscErrorCode SphBodiesView(const SphBodies *bs, PetscViewer v)
   else PetscCall(PetscViewerASCIIPrintf(v, "\n"));
   for (PetscInt k = 0; k < bs->n; k++) {
     PetscCall(PetscViewerASCIIPrintf(v, "  body %" PetscInt_FMT ": %" PetscInt_FMT " surface spheres, %" PetscInt_FMT " boundary particles, bounding radius %g m\n", k, bs->nsurf[k], bs->nfill[k], (double)bs->rbound[k]));
+    if (bs->dist && bs->dist[k].phi) PetscCall(PetscViewerASCIIPrintf(v, "    signed-distance grid %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT " at %g m (%g MB)%s\n", bs->dist[k].n[0], bs->dist[k].n[1], bs->dist[k].n[2], (double)bs->dist[k].h, (double)(bs->dist[k].n[0] * bs->dist[k].n[1] * bs->dist[k].n[2] * sizeof(PetscReal)) / 1048576.0, bs->dist_grew ? ", coarser than half the surface spacing to fit the node limit" : ""));
     PetscCall(PetscViewerASCIIPushTab(v));
     PetscCall(SphBodyView(&bs->b[k], v));
     PetscCall(PetscViewerASCIIPopTab(v));
@@ -200,6 +205,9 @@ PetscErrorCode SphBodiesDestroy(SphBodies *bs)
 {
   PetscFunctionBeginUser;
   for (PetscInt k = 0; k < bs->n; k++) PetscCall(SphBodyDestroy(&bs->b[k]));
+  if (bs->dist)
+    for (PetscInt k = 0; k < bs->n; k++) PetscCall(SphDistanceGridDestroy(&bs->dist[k]));
+  PetscCall(PetscFree(bs->dist));
   PetscCall(PetscFree(bs->b));
   PetscCall(PetscFree4(bs->rbound, bs->ext, bs->nsurf, bs->xoff));
   PetscCall(PetscFree6(bs->Ff, bs->Tf, bs->Fc, bs->Tc, bs->F, bs->T));
@@ -210,85 +218,7 @@ PetscErrorCode SphBodiesDestroy(SphBodies *bs)
   PetscFunctionReturn(0);
 }
 
-/* ---- signed distance ------------------------------------------------------------------------ */
-
 static inline PetscReal Dot3(const PetscReal a[3], const PetscReal b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-/* Squared distance from p to triangle abc (closest point by Voronoi regions, Ericson 5.1.5). */
-static PetscReal TriangleDistance2(const PetscReal p[3], const PetscReal *a, const PetscReal *b, const PetscReal *c)
-{
-  PetscReal ab[3], ac[3], ap[3], bp[3], cp[3], q[3], d;
-  for (int i = 0; i < 3; i++) { ab[i] = b[i] - a[i]; ac[i] = c[i] - a[i]; ap[i] = p[i] - a[i]; bp[i] = p[i] - b[i]; cp[i] = p[i] - c[i]; }
-  const PetscReal d1 = Dot3(ab, ap), d2 = Dot3(ac, ap), d3 = Dot3(ab, bp), d4 = Dot3(ac, bp), d5 = Dot3(ab, cp), d6 = Dot3(ac, cp);
-  if (d1 <= 0 && d2 <= 0) { for (int i = 0; i < 3; i++) q[i] = a[i]; }
-  else if (d3 >= 0 && d4 <= d3) { for (int i = 0; i < 3; i++) q[i] = b[i]; }
-  else if (d6 >= 0 && d5 <= d6) { for (int i = 0; i < 3; i++) q[i] = c[i]; }
-  else {
-    const PetscReal vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) { const PetscReal t = d1 / (d1 - d3); for (int i = 0; i < 3; i++) q[i] = a[i] + t * ab[i]; }
-    else if (vb <= 0 && d2 >= 0 && d6 <= 0) { const PetscReal t = d2 / (d2 - d6); for (int i = 0; i < 3; i++) q[i] = a[i] + t * ac[i]; }
-    else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) { const PetscReal t = (d4 - d3) / ((d4 - d3) + (d5 - d6)); for (int i = 0; i < 3; i++) q[i] = b[i] + t * (c[i] - b[i]); }
-    else {
-      const PetscReal den = 1.0 / (va + vb + vc), v = vb * den, w = vc * den;
-      for (int i = 0; i < 3; i++) q[i] = a[i] + v * ab[i] + w * ac[i];
-    }
-  }
-  d = 0;
-  for (int i = 0; i < 3; i++) d += (p[i] - q[i]) * (p[i] - q[i]);
-  return d;
-}
-
-/* Solid angle of triangle abc seen from p (Van Oosterom and Strackee): the winding number of a
-   closed outward mesh is sum / (4 pi), 1 inside and 0 outside, robust to a ray grazing an edge. */
-static PetscReal SolidAngle(const PetscReal p[3], const PetscReal *a, const PetscReal *b, const PetscReal *c)
-{
-  PetscReal r1[3], r2[3], r3[3], x[3];
-  for (int i = 0; i < 3; i++) { r1[i] = a[i] - p[i]; r2[i] = b[i] - p[i]; r3[i] = c[i] - p[i]; }
-  const PetscReal l1 = PetscSqrtReal(Dot3(r1, r1)), l2 = PetscSqrtReal(Dot3(r2, r2)), l3 = PetscSqrtReal(Dot3(r3, r3));
-  x[0] = r2[1] * r3[2] - r2[2] * r3[1];
-  x[1] = r2[2] * r3[0] - r2[0] * r3[2];
-  x[2] = r2[0] * r3[1] - r2[1] * r3[0];
-  const PetscReal num = Dot3(r1, x), den = l1 * l2 * l3 + Dot3(r1, r2) * l3 + Dot3(r1, r3) * l2 + Dot3(r2, r3) * l1;
-  return 2.0 * PetscAtan2Real(num, den);
-}
-
-PetscReal SphBodySignedDistance(const SphBody *b, const PetscReal xw[3])
-{
-  PetscReal p[3];
-  SphBodyToBody(b, xw, p);
-  return SphBodySignedDistanceBody(b, p);
-}
-
-PetscReal SphBodySignedDistanceBody(const SphBody *b, const PetscReal p[3])
-{
-  switch (b->shape) {
-  case SPH_BODY_SPHERE: return PetscSqrtReal(Dot3(p, p)) - b->radius;
-  case SPH_BODY_BOX: {
-    PetscReal q[3], out = 0, in = -PETSC_MAX_REAL;
-    for (int d = 0; d < 3; d++) {
-      q[d] = PetscAbsReal(p[d]) - 0.5 * b->size[d];
-      out += q[d] > 0 ? q[d] * q[d] : 0;
-      in = PetscMax(in, q[d]);
-    }
-    return PetscSqrtReal(out) + PetscMin(in, 0.0);
-  }
-  case SPH_BODY_CYLINDER: {
-    const PetscReal d0 = PetscSqrtReal(p[0] * p[0] + p[1] * p[1]) - b->radius, d1 = PetscAbsReal(p[2]) - 0.5 * b->length;
-    const PetscReal o0 = PetscMax(d0, 0.0), o1 = PetscMax(d1, 0.0);
-    return PetscMin(PetscMax(d0, d1), 0.0) + PetscSqrtReal(o0 * o0 + o1 * o1);
-  }
-  case SPH_BODY_MESH: {
-    PetscReal d2 = PETSC_MAX_REAL, omega = 0;
-    for (PetscInt t = 0; t < b->ntri; t++) {
-      const PetscReal *T = &b->tri[9 * t];
-      d2 = PetscMin(d2, TriangleDistance2(p, T, T + 3, T + 6));
-      omega += SolidAngle(p, T, T + 3, T + 6);
-    }
-    return (omega > 2.0 * PETSC_PI ? -1.0 : 1.0) * PetscSqrtReal(d2);
-  }
-  }
-  return PETSC_MAX_REAL;
-}
 
 PetscBool SphBodiesExclude(const SphBodies *bs, const PetscReal x[3], PetscReal margin)
 {

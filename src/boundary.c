@@ -15,7 +15,7 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
   PetscCall(PetscOptionsEnum("-sph_boundary_bodies", "Pressure of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->bodies, (PetscEnum *)&b->bodies, NULL));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
-  PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - r/r0)^2 per unit mass within r0 = dp/2 of a surface sphere [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
+  PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscOptionsEnd();
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
@@ -43,7 +43,7 @@ PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s%s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies], b->bodies == SPH_BOUNDARY_EXTRAPOLATED ? (b->body_accel ? " (with the body's acceleration)" : " (without the body's lagged acceleration)") : ""));
-  if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a surface sphere, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
+  if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a body's surface, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
 }
 
@@ -142,63 +142,64 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   PetscFunctionReturn(0);
 }
 
-/* One water-sphere pair (a water particle of set A, b a sphere of set B): the repulsion above. The
-   water's share goes into its rate; the sphere's, a force with its torque about its body's centre
-   X, into ft when the sphere is owned (ft not NULL). Returns whether they were in range. */
-static inline int RepelPair(const SphBoundary *bd, const SphPairSet *A, PetscInt a, PetscReal *acca, const SphPairSet *B, PetscInt b, const PetscReal X[3], PetscReal *ft)
+/* Squared distance from point c to the box [lo, lo + w] (0 inside). */
+static inline PetscReal BoxDistance2(const PetscReal lo[3], const PetscReal w[3], const PetscReal c[3])
 {
-  const PetscReal *xb = &B->x[3 * b];
-  const PetscReal  d[3] = {A->x[3 * a] - xb[0], A->x[3 * a + 1] - xb[1], A->x[3 * a + 2] - xb[2]};
-  const PetscReal  r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r0 = bd->rep_r0;
-  if (r2 >= r0 * r0 || r2 < 1e-24 * r0 * r0) return 0;
-  const PetscReal r = PetscSqrtReal(r2), e = 1.0 - r / r0, s = bd->rep_K * e * e / r;
-  for (int k = 0; k < 3; k++) acca[3 * a + k] += s * d[k];
-  if (ft) {
-    const PetscReal sm = s * A->m[a], F[3] = {-sm * d[0], -sm * d[1], -sm * d[2]};
-    const PetscReal rb[3] = {xb[0] - X[0], xb[1] - X[1], xb[2] - X[2]};
-    PetscReal       T[3];
-    Cross(rb, F, T);
-    for (int k = 0; k < 3; k++) { ft[k] += F[k]; ft[3 + k] += T[k]; }
+  PetscReal d2 = 0;
+  for (int d = 0; d < 3; d++) {
+    const PetscReal e = c[d] < lo[d] ? lo[d] - c[d] : c[d] > lo[d] + w[d] ? c[d] - lo[d] - w[d] : 0;
+    d2 += e * e;
   }
-  return 1;
+  return d2;
 }
 
-PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscReal *const acc[2])
+PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPairSet *own, const SphBodies *bs, PetscReal *acc)
 {
-  const PetscInt sk = SphBodiesDEMKind(bs);
-  PetscLogDouble n = 0;
+  const PetscReal r0 = bd->rep_r0, ir0 = 1.0 / r0, K = bd->rep_K;
+  PetscLogDouble  n = 0;
 
   PetscFunctionBeginUser;
   if (!bd->repel) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_BodyRepulsion, 0, 0, 0, 0));
   PetscCall(PetscArrayzero(bd->rep_ft, 6 * bd->nb));
-  /* cell pairs (owned cell c, each of its 27 neighbours cb): the spheres of c with the water of cb
-     (c's rank takes their reaction), and, where cb is a ghost cell, the water of c with the spheres
-     of cb (their own rank takes the reaction; there the water is the ghost). Two owned particles
-     are then paired once, from the sphere's cell. A cell holds its water first (domain.c), the rest
-     after it: its spheres are found in that tail. */
+  /* The body state is on every rank, so each rank pushes its own water and no ghost is needed;
+     a cell is looked at for a body only if it comes within r0 of the body's bounding sphere. */
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
-    PetscInt       cf = c0; /* end of c's water */
-    while (cf < c1 && set[0].kind[cf] == SPH_KIND_FLUID) cf++;
-    for (int k = 0; k < 27; k++) {
-      const PetscInt    cb = c + g->full[k], b0 = g->start[cb], b1 = b0 + g->count[cb];
-      const int         sB = g->owner[cb] == g->rank ? 0 : 1;
-      const SphPairSet *B  = &set[sB];
-      if (!g->count[cb]) continue;
-      for (PetscInt i = cf; i < c1; i++) {
-        if (set[0].kind[i] != sk) continue;
-        const PetscInt k_b = f->body[i];
-        for (PetscInt j = b0; j < b1 && B->kind[j] == SPH_KIND_FLUID; j++) n += RepelPair(bd, B, j, acc[sB], &set[0], i, bs->b[k_b].x, &bd->rep_ft[6 * k_b]);
-      }
-      if (sB && cf > c0)
-        for (PetscInt j = b1 - 1; j >= b0 && B->kind[j] != SPH_KIND_FLUID; j--) {
-          if (B->kind[j] != sk) continue;
-          for (PetscInt i = c0; i < cf; i++) n += RepelPair(bd, &set[0], i, acc[0], B, j, NULL, NULL);
+    const PetscInt  c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
+    const PetscInt  ci[3] = {c % g->N[0], (c / g->N[0]) % g->N[1], c / (g->N[0] * g->N[1])};
+    const PetscReal lo[3] = {g->lo[0] + (ci[0] - 1) * g->cs[0], g->lo[1] + (ci[1] - 1) * g->cs[1], g->lo[2] + (ci[2] - 1) * g->cs[2]};
+    PetscInt        cf = c0; /* end of c's water: a cell holds its water first (domain.c) */
+    while (cf < c1 && own->kind[cf] == SPH_KIND_FLUID) cf++;
+    if (cf == c0) continue;
+    for (PetscInt k = 0; k < bs->n; k++) {
+      const SphBody  *b = &bs->b[k];
+      const PetscReal Rk = bs->rbound[k] + r0, *R = b->R, *X = b->x;
+      if (BoxDistance2(lo, g->cs, X) >= Rk * Rk) continue;
+      PetscReal *ft = &bd->rep_ft[6 * k];
+      for (PetscInt i = c0; i < cf; i++) {
+        const PetscReal *x = &own->x[3 * i], r[3] = {x[0] - X[0], x[1] - X[1], x[2] - X[2]};
+        if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= Rk * Rk) continue;
+        const PetscReal pb[3] = {R[0] * r[0] + R[3] * r[1] + R[6] * r[2], R[1] * r[0] + R[4] * r[1] + R[7] * r[2], R[2] * r[0] + R[5] * r[1] + R[8] * r[2]};
+        PetscReal       nb[3];
+        const PetscReal phi = SphBodyDistanceNormal(b, &bs->dist[k], pb, nb);
+        if (phi >= r0) continue;
+        /* deeper than r0 inside, the push stops growing (4 K): it stays within the time-step bound */
+        const PetscReal e = 1.0 - PetscMax(phi, -r0) * ir0, s = K * e * e;
+        const PetscReal nw[3] = {R[0] * nb[0] + R[1] * nb[1] + R[2] * nb[2], R[3] * nb[0] + R[4] * nb[1] + R[5] * nb[2], R[6] * nb[0] + R[7] * nb[1] + R[8] * nb[2]};
+        const PetscReal sm = -s * own->m[i], F[3] = {sm * nw[0], sm * nw[1], sm * nw[2]};
+        for (int d = 0; d < 3; d++) {
+          acc[3 * i + d] += s * nw[d];
+          ft[d] += F[d];
         }
+        /* the torque about the centre: the lever r differs from the surface point's by a multiple of n */
+        ft[3] += r[1] * F[2] - r[2] * F[1];
+        ft[4] += r[2] * F[0] - r[0] * F[2];
+        ft[5] += r[0] * F[1] - r[1] * F[0];
+        n++;
+      }
     }
   }
-  PetscCall(PetscLogFlops(20.0 * n));
+  PetscCall(PetscLogFlops(60.0 * n));
   PetscCall(PetscLogEventEnd(SPH_BodyRepulsion, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

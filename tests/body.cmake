@@ -4,3 +4,6 @@ sphdem_c_test(body_mass_np1 test_body_mass.c 1 -data_dir ${CMAKE_CURRENT_SOURCE_
 # The STL file is read on rank 0 and broadcast; errors must reach both ranks.
 sphdem_c_test(body_mass_np2 test_body_mass.c 2 -data_dir ${CMAKE_CURRENT_SOURCE_DIR}/data)
 sphdem_c_test(body_motion_np1 test_body_motion.c 1)
+# Signed distance and normal of each shape (the water-body repulsion's): closed forms against the
+# exact distance, and the sampled grid of STL meshes against a box's closed form and an icosphere.
+sphdem_c_test(body_distance test_bodydistance.c 1 -data_dir ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -10,6 +10,7 @@
    as dynamic boundary particles for the fluid (density by continuity, never below rho0) and as the
    surface spheres of the multisphere DEM. */
 #include <sphdem/body.h>
+#include <sphdem/bodydistance.h>
 #include <sphdem/particles.h>
 #include <sphdem/fluid.h>
 
@@ -37,6 +38,8 @@ typedef struct {
   PetscInt   nsurf_total;
   PetscReal *xb;           /* [nsurf_total][3] body-frame offsets (set-up only; freed after generation) */
   PetscInt  *xoff;         /* [n + 1] first offset of each body in xb */
+  SphDistanceGrid *dist;   /* [n] signed-distance grids of mesh bodies (bodydistance.h; empty for primitives) */
+  PetscBool  dist_grew;    /* a grid's spacing was coarsened to fit SPH_DISTANCE_GRID_MAX_NODES */
   /* totals over ranks of the last force evaluation, world frame, torques about the centre of mass */
   PetscReal *Ff, *Tf;      /* [3n] fluid force and torque (eq. 10) */
   PetscReal *Fc, *Tc;      /* [3n] contact force and torque (eq. 11) */
@@ -57,10 +60,6 @@ PETSC_EXTERN PetscErrorCode SphBodiesView(const SphBodies *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphBodiesDestroy(SphBodies *);
 /* Free the set-up offsets once the particles carry them. */
 PETSC_EXTERN PetscErrorCode SphBodiesFreeSamples(SphBodies *);
-/* Signed distance from world point x to the surface of body b (negative inside) [m]. */
-PETSC_EXTERN PetscReal SphBodySignedDistance(const SphBody *, const PetscReal x[3]);
-/* The same for a body-frame point. */
-PETSC_EXTERN PetscReal SphBodySignedDistanceBody(const SphBody *, const PetscReal xb[3]);
 /* Does world point x lie within `margin` of any body or inside one? (fluid generation) */
 PETSC_EXTERN PetscBool SphBodiesExclude(const SphBodies *, const PetscReal x[3], PetscReal margin);
 /* A lower bound on the gap between body k and the plane through point p0 with unit normal n (the

@@ -51,19 +51,22 @@ PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
    last totals bs->F, bs->T (the previous force evaluation). The ghosts' copies are stale afterwards:
    refresh them (SphHaloUpdateDensity) before the sweep. */
 PETSC_EXTERN PetscErrorCode SphBoundaryExtrapolate(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs);
-/* Water kept out of bodies: a short-range repulsion between each water particle a and each surface
-   sphere b of a body (kind sphere_kind) closer than r0 = dp/2,
-     F_ab = m_a beta (c0^2 / dp) (1 - r/r0)^2 (x_a - x_b) / r   on a, and -F_ab on b (Newton's third law,
-   summed per body into rep_ft, force and torque about the centre, over the owned spheres: it is
-   part of the fluid force of eq. 10, SphCouplingForces adds it). Water at rest sits at about dp/2
-   from a body's surface and feels nothing; the force grows smoothly (zero with zero slope at r0) as a
-   particle comes closer, like the pressure of a compressed particle (Tait, linearised: rho c0^2
-   times the strain). Why: the extrapolated pressure (above) is the water's own, and where the water
-   runs along a face its pressure falls to about 0 and nothing stops a particle drifting through
-   the surface (doc/equations.md). Adds the water's share to the rates acc[0] (owned, per unit mass)
-   and acc[1] (ghosts: discarded); pairs with an owned particle only, each counted once per rank.
-   f: the owned fields (the spheres' body index), bs: the bodies (centres). */
-PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscReal *const acc[2]);
+/* Water kept out of bodies: a short-range repulsion between each water particle a and each body
+   whose true surface is closer than r0 = dp/2, from the signed distance phi of x_a to that surface
+   and the outward normal n there (bodydistance.h),
+     F_a = m_a beta (c0^2 / dp) (1 - max(phi, -r0)/r0)^2 n   on a, and -F_a on the body (Newton's
+   third law, summed per body into rep_ft, force and torque about the centre: it is part of the
+   fluid force of eq. 10, SphCouplingForces adds it). Water at rest sits at about dp/2 from a body's
+   surface and feels nothing; the force grows smoothly (zero with zero slope at r0) as a particle
+   comes closer, like the pressure of a compressed particle (Tait, linearised: rho c0^2 times the
+   strain), and is normal to the surface: a face is flat to the water, which slides along it freely
+   (a first version summed the push of every surface sphere; its ripple at the sphere spacing held a
+   film of water on the rising block's top face, doc/validation.md). Why a repulsion at all: the
+   extrapolated pressure (above) is the water's own, and where the water runs along a face its
+   pressure falls to about 0 and nothing stops a particle drifting through the surface
+   (doc/equations.md). Adds to the rates acc of the owned water of own (per unit mass); needs no
+   ghost, since every rank holds every body. */
+PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, const SphPairSet *own, const SphBodies *bs, PetscReal *acc);
 /* Does a particle of this kind integrate continuity (fluid, dynamic boundary)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {
