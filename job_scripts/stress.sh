@@ -103,7 +103,7 @@ for c in "${CASES[@]}"; do
         --body-area 0.0025 --height 0.03 --hi 0.08,0.08,0.12 --tol 0.25 --dp $DP ;;
     stack)
       run $c np$NP $NP -options_file $SC/stability_stack.opts $STACK
-      check $c $CHK stack $OUTROOT/$c/np$NP --top 0.085 --dp $DP ;;
+      check $c $CHK stack $OUTROOT/$c/np$NP --top 0.075 --dp $DP ;;
     bodies_in_flow)
       run $c np$NP $NP -options_file $SC/stability_bodies_in_flow.opts $BODIES_IN_FLOW
       check $c $CHK bodies_in_flow $OUTROOT/$c/np$NP --opts $SC/stability_bodies_in_flow.opts --hi 0.24,0.08,0.16 --tol 0.5 --dp $DP ;;

@@ -73,6 +73,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_boundary_body_acceleration", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_particle_mass", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-contact_damping", bodies, "bodies (-body_count)"},
+    {"-contact_bodies", (PetscBool)(sim->bodies.n > 1), "two or more bodies (-body_count)"},
     {"-ts_contact_steps", bodies, "bodies (-body_count)"},
     {"-body_out_interval", bodies, "bodies (-body_count)"},
     {"-wall_kn", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
@@ -114,7 +115,7 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
     {"water-body repulsion", sim->boundary.repel, sim->boundary.repel ? "water and bodies; -sph_body_repulsion > 0" : !(water && nb > 0) ? "no water or no body" : "-sph_body_repulsion 0"},
     {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
     {"fluid-body force (eq. 10)", (PetscBool)(water && nb > 0), nb == 0 ? "no body" : water ? "bodies in water" : "no water"},
-    {"body-body contact (eqs. 11-15)", (PetscBool)(nb > 1), nb > 1 ? "two or more bodies (searched only where bounding spheres meet)" : "fewer than two bodies"},
+    {"body-body contact (eqs. 11-15)", (PetscBool)(nb > 1), nb < 2 ? "fewer than two bodies" : sim->coupling.bodies == SPH_CONTACT_BODIES_SURFACE ? "two or more bodies; surface points against true surfaces (-contact_bodies surface), where bounding spheres meet" : "two or more bodies; multisphere pairs (-contact_bodies spheres), where bounding spheres meet"},
     {"body-wall contact (eqs. 11-15)", (PetscBool)(nb > 0 && walls), nb == 0 ? "no body" : walls ? "bodies and a tank or obstacles (searched only where a body is in reach)" : "no tank, no obstacle"},
     {"gravity", (PetscBool)(g > 0), g > 0 ? "-gravity" : "-gravity 0,0,0"},
   };

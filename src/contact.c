@@ -409,7 +409,7 @@ PetscErrorCode SphContactPatchForce(const SphContact *c, const SphBody bodies[],
   etat = 2 * zeta * PetscSqrtReal(2.0 / 7.0 * ms * kt);   /* eq. 15, m = 2/7 m* */
   /* body-level geometry */
   nn = PetscSqrtReal(Dot(s->wn, s->wn));
-  PetscCheck(nn > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Contact patch (%" PetscInt_FMT ", %" PetscInt_FMT ") has no normal (its sphere-pair normals cancel): are the two bodies placed flush or inside each other? Two bodies' surface spheres touch at the spacing s (-body_particle_spacing, default dp/2): start them at least s apart", a, b);
+  PetscCheck(nn > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Contact patch (%" PetscInt_FMT ", %" PetscInt_FMT ") has no normal (its sphere-pair normals cancel): are the two bodies placed flush or inside each other? With -contact_bodies spheres two bodies' surface spheres touch at the spacing s (-body_particle_spacing, default dp/2): start them at least s apart, or use -contact_bodies surface", a, b);
   f->delta = s->dmax;
   for (int d = 0; d < 3; d++) {
     f->n[d]  = s->wn[d] / nn;

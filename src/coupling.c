@@ -26,12 +26,18 @@ static void MPIAPI SumThenMerge(void *in, void *inout, int *len, MPI_Datatype *t
   }
 }
 
+const char *const SphContactBodiesModes[] = {"surface", "spheres", "SphContactBodies", "SPH_CONTACT_BODIES_", NULL};
+
 PetscErrorCode SphCouplingSetFromOptions(SphCoupling *c, MPI_Comm comm)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(c, sizeof(*c)));
-  c->comm = comm;
-  c->op   = MPI_OP_NULL;
+  c->comm   = comm;
+  c->op     = MPI_OP_NULL;
+  c->bodies = SPH_CONTACT_BODIES_SURFACE;
+  PetscOptionsBegin(comm, NULL, "Body-body contact geometry", NULL);
+  PetscCall(PetscOptionsEnum("-contact_bodies", "Overlap of two bodies: surface (each body's surface points against the other's true surface, as with walls) or spheres (the paper's multisphere pairs: bodies inflated by half the surface spacing)", "SphCouplingSetFromOptions", SphContactBodiesModes, (PetscEnum)c->bodies, (PetscEnum *)&c->bodies, NULL));
+  PetscOptionsEnd();
   PetscCall(SphContactSetFromOptions(&c->contact, comm));
   PetscFunctionReturn(0);
 }
@@ -62,10 +68,12 @@ PetscErrorCode SphCouplingSetUp(SphCoupling *c, const SphBodies *bs, const SphSc
           PetscCheck(gap > -0.5 * bs->spacing, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "Body %" PetscInt_FMT " at (%g, %g, %g) m (-body%" PetscInt_FMT "_position) reaches %g m into the tank's %s: the tank's inner box is [%g, %g] x [%g, %g] x [%g, ...] m", k, (double)bs->b[k].x[0], (double)bs->b[k].x[1], (double)bs->b[k].x[2], k, (double)-gap, face[w], (double)lo[0], (double)hi[0], (double)lo[1], (double)hi[1], (double)lo[2]);
         }
       }
-  /* two surface spheres touch at one spacing (their diameter, paper section 2.2) */
-  c->reach    = bs->spacing;
+  /* spheres: two surface spheres touch at one spacing (their diameter, paper section 2.2); surface:
+     true surfaces touch, the bounding spheres (through the outermost surface points) overlap, and
+     half a spacing is a margin */
+  c->reach    = c->bodies == SPH_CONTACT_BODIES_SPHERES ? bs->spacing : 0.5 * bs->spacing;
   c->dem_kind = SphBodiesDEMKind(bs);
-  PetscCall(PetscCalloc2(bs->n + 1, &c->bodywall, bs->n, &c->bb));
+  PetscCall(PetscCalloc3(bs->n + 1, &c->bodywall, bs->n, &c->bb, bs->n + 1, &c->adj_off));
   PetscFunctionReturn(0);
 }
 
@@ -78,7 +86,8 @@ PetscErrorCode SphCouplingDestroy(SphCoupling *c)
   PetscCall(SphContactDestroy(&c->contact));
   PetscCall(SphWallsDestroy(&c->walls));
   PetscCall(PetscFree3(c->pa, c->pb, c->pkey));
-  PetscCall(PetscFree2(c->bodywall, c->bb));
+  PetscCall(PetscFree3(c->bodywall, c->bb, c->adj_off));
+  PetscCall(PetscFree(c->adj_p));
   PetscCall(PetscFree2(c->buf, c->rbuf));
   PetscCall(PetscFree(c->sbuf));
   PetscCall(SphPatchListDestroy(&c->touch));
@@ -109,6 +118,7 @@ PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, Pe
      then every pair counts, as if in contact (a DEM-only scene is cheap) */
   const PetscBool all  = (PetscBool)(dt_other >= PETSC_MAX_REAL);
   const PetscReal look = 2.0 * (all ? 0.0 : dt_other);
+  const PetscReal margin = bs->spacing; /* a surface spacing beyond touching counts as in reach */
   PetscReal       om2 = 0, kn, mu, zeta, ms;
 
   PetscFunctionBeginUser;
@@ -116,14 +126,14 @@ PetscErrorCode SphCouplingStableDt(const SphCoupling *c, const SphBodies *bs, Pe
     const SphBody  *A  = &bs->b[a];
     const PetscReal va = PetscSqrtReal(A->v[0] * A->v[0] + A->v[1] * A->v[1] + A->v[2] * A->v[2]) + PetscSqrtReal(A->w[0] * A->w[0] + A->w[1] * A->w[1] + A->w[2] * A->w[2]) * bs->rbound[a];
     for (PetscInt w = 0; w < c->walls.nwalls; w++)
-      if (all || WallInReach(c, bs, a, w, c->reach + va * look)) {
+      if (all || WallInReach(c, bs, a, w, margin + va * look)) {
         SphContactPairMaterial(&c->contact, bs->b, a, nb + w, &kn, &mu, &zeta, &ms);
         if (ms < PETSC_MAX_REAL) om2 = PetscMax(om2, kn / ms);
       }
     for (PetscInt b = a + 1; b < nb; b++) {
       const SphBody  *B  = &bs->b[b];
       const PetscReal vb = PetscSqrtReal(B->v[0] * B->v[0] + B->v[1] * B->v[1] + B->v[2] * B->v[2]) + PetscSqrtReal(B->w[0] * B->w[0] + B->w[1] * B->w[1] + B->w[2] * B->w[2]) * bs->rbound[b];
-      const PetscReal R = bs->rbound[a] + bs->rbound[b] + c->reach + (va + vb) * look;
+      const PetscReal R = bs->rbound[a] + bs->rbound[b] + PetscMax(c->reach, margin) + (va + vb) * look;
       const PetscReal dx = A->x[0] - B->x[0], dy = A->x[1] - B->x[1], dz = A->x[2] - B->x[2];
       if (!all && dx * dx + dy * dy + dz * dz > R * R) continue;
       SphContactPairMaterial(&c->contact, bs->b, a, b, &kn, &mu, &zeta, &ms);
@@ -195,6 +205,24 @@ static PetscErrorCode FindCandidates(SphCoupling *c, const SphBodies *bs)
       c->bb[a] = c->bb[b] = PETSC_TRUE;
     }
   c->npatch = n;
+  if (c->bodies == SPH_CONTACT_BODIES_SURFACE) {
+    /* each body's body-pair patches (counting sort by body) */
+    const PetscInt nbp = n - nwc;
+    if (2 * nbp > c->adj_cap) {
+      PetscCall(PetscFree(c->adj_p));
+      c->adj_cap = 2 * nbp + 16;
+      PetscCall(PetscMalloc1(c->adj_cap, &c->adj_p));
+    }
+    for (PetscInt a = 0; a <= nb; a++) c->adj_off[a] = 0;
+    for (PetscInt p = nwc; p < n; p++) { c->adj_off[c->pa[p] + 1]++; c->adj_off[c->pb[p] + 1]++; }
+    for (PetscInt a = 0; a < nb; a++) c->adj_off[a + 1] += c->adj_off[a];
+    for (PetscInt p = nwc; p < n; p++) {
+      c->adj_p[c->adj_off[c->pa[p]]++] = p;
+      c->adj_p[c->adj_off[c->pb[p]]++] = p;
+    }
+    for (PetscInt a = nb; a > 0; a--) c->adj_off[a] = c->adj_off[a - 1];
+    c->adj_off[0] = 0;
+  }
   PetscFunctionReturn(0);
 }
 
@@ -292,6 +320,39 @@ static PetscErrorCode BodyPairSearch(SphCoupling *c, const SphFields *f, const S
   PetscFunctionReturn(0);
 }
 
+/* -contact_bodies surface: every owned surface point of a body with a body-pair candidate against
+   the true surface of each candidate partner (coupling.h). The partner's state is on every rank, so
+   no ghost is needed; a point outside the partner's bounding sphere cannot be inside it. */
+static PetscErrorCode SurfaceSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, SphPatchSums *rec)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < f->n; i++) {
+    if (f->kind[i] != c->dem_kind) continue;
+    const PetscInt   a = f->body[i];
+    const PetscReal *x = &f->x[3 * i];
+    if (!c->bb[a]) continue;
+    for (PetscInt e = c->adj_off[a]; e < c->adj_off[a + 1]; e++) {
+      const PetscInt   p = c->adj_p[e], o = c->pa[p] == a ? c->pb[p] : c->pa[p];
+      const SphBody   *B = &bs->b[o];
+      const PetscReal *R = B->R, r[3] = {x[0] - B->x[0], x[1] - B->x[1], x[2] - B->x[2]}, Ro = bs->rbound[o];
+      if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] >= Ro * Ro) continue;
+      const PetscReal pb[3] = {R[0] * r[0] + R[3] * r[1] + R[6] * r[2], R[1] * r[0] + R[4] * r[1] + R[7] * r[2], R[2] * r[0] + R[5] * r[1] + R[8] * r[2]};
+      PetscReal       nb[3];
+      const PetscReal phi = SphBodyDistanceNormal(B, &bs->dist[o], pb, nb);
+      if (phi >= 0) continue;
+      {
+        /* n from the patch's first body towards its second: a point of the first inside the second
+           pushes it along minus the second's normal; a point of the second, along the first's */
+        const PetscReal sg = o == c->pb[p] ? -1.0 : 1.0;
+        const PetscReal nw[3] = {R[0] * nb[0] + R[1] * nb[1] + R[2] * nb[2], R[3] * nb[0] + R[4] * nb[1] + R[5] * nb[2], R[6] * nb[0] + R[7] * nb[1] + R[8] * nb[2]};
+        const PetscReal n[3] = {sg * nw[0], sg * nw[1], sg * nw[2]}, xc[3] = {x[0] - 0.5 * phi * nw[0], x[1] - 0.5 * phi * nw[1], x[2] - 0.5 * phi * nw[2]};
+        SphPatchSumsAdd(&rec[p], -phi, n, xc);
+      }
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode WallSearch(SphCoupling *c, const SphBodies *bs, const SphFields *f, SphPatchSums *rec)
 {
   const PetscInt nb = bs->n;
@@ -363,7 +424,10 @@ PetscErrorCode SphCouplingForces(SphCoupling *c, SphBodies *bs, const SphFields 
   if (c->npatch) {
     PetscCall(PetscLogEventBegin(SPH_ContactSearch, 0, 0, 0, 0));
     if (c->nwall_patch) PetscCall(WallSearch(c, bs, f, rec));
-    if (c->npatch > c->nwall_patch) PetscCall(BodyPairSearch(c, f, h, rec));
+    if (c->npatch > c->nwall_patch) {
+      if (c->bodies == SPH_CONTACT_BODIES_SURFACE) PetscCall(SurfaceSearch(c, bs, f, rec));
+      else PetscCall(BodyPairSearch(c, f, h, rec));
+    }
     c->nsearch++;
     PetscCall(PetscLogEventEnd(SPH_ContactSearch, 0, 0, 0, 0));
   }

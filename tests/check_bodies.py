@@ -122,6 +122,30 @@ def rest(d):
     check("largest rotation (|q_xyz|)", tilt.max(), 0, 1e-6)
 
 
+def flush(d):
+    """tests/scenes/bodies_flush.opts: two boxes stacked face on face from the start settle by their
+    static overlaps (the floor under both, the bottom box under the top one), without drifting,
+    turning or a growing jitter."""
+    B = read(d)
+    m0, m1, kn = 2000 * 0.1 * 0.08 * 0.06, 1500 * 0.06 * 0.06 * 0.04, 1e5
+    d0, d1 = (m0 + m1) * G / kn, m1 * G / kn
+    t = col(B[0], "t")
+    late = t > t[-1] - 0.2
+    print(f"flush: {len(t)} rows to t = {t[-1]:.3f} s; static overlaps floor {d0:.4e} m, box-box {d1:.4e} m")
+    z0, z1 = col(B[0], "z"), col(B[1], "z")
+    check("bottom box: mean overlap with the floor, last 0.2 s / ((m0 + m1) g / kn)", (0.03 - z0[late]).mean() / d0, 0.98, 1.02)
+    check("top box: mean overlap with the bottom box, last 0.2 s / (m1 g / kn)", ((z0[late] + 0.03) - (z1[late] - 0.02)).mean() / d1, 0.95, 1.05)
+    for k in sorted(B):
+        b = B[k]
+        x, y = col(b, "x"), col(b, "y")
+        check(f"box {k}: horizontal drift [m]", max(np.abs(x - x[0]).max(), np.abs(y - y[0]).max()), 0, 1e-6)
+        q = np.stack([col(b, c) for c in ("qw", "qx", "qy", "qz")], axis=1)
+        check(f"box {k}: largest turn from the start (1 - |q . q0|)", (1 - np.minimum(np.abs(q @ q[0]), 1)).max(), 0, 1e-8)
+        vz = col(b, "vz")
+        mid = (t > 0.2) & (t < 0.4)
+        check(f"box {k}: |vz| last 0.2 s / |vz| at 0.2-0.4 s (no growing jitter)", np.abs(vz[late]).max() / max(np.abs(vz[mid]).max(), 1e-300), 0, 1.0)
+
+
 def fluid_inside_box(d, size, dp):
     """Water particles deeper than dp/2 inside a box body (the water begins dp/2 outside its
     surface, the boundary layers dp/2 inside: nothing belongs deeper), in every particle file, the
@@ -226,7 +250,7 @@ def agree(d1, d2, rtol, forces=False):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("case", choices=["headon", "rolling", "rest", "float", "submerged", "many", "agree"])
+    p.add_argument("case", choices=["headon", "rolling", "rest", "flush", "float", "submerged", "many", "agree"])
     p.add_argument("dirs", nargs="+")
     p.add_argument("--restitution", type=float, default=0.5)
     p.add_argument("--dp", type=float, help="float: particle spacing [m]")
@@ -247,6 +271,8 @@ def main():
         rolling(a.dirs[0], a.dirs[1] if len(a.dirs) > 1 else None)
     elif a.case == "rest":
         rest(a.dirs[0])
+    elif a.case == "flush":
+        flush(a.dirs[0])
     elif a.case == "many":
         many(a.dirs[0], 0.025, (0, 0, 0), (0.3, 0.2))
     elif a.case == "float":

@@ -4,6 +4,8 @@
 #   scene_bodies_sphere_drop  paper 3.1 on 2 ranks against the analytic bounce (contact time, overlap,
 #                             apex, RMS), examples/sphere_drop/plot_sphere_drop.py --check
 #   scene_bodies_headon       two spheres head-on: momentum to 1e-10, restitution within 2 %
+#   scene_bodies_headon_spheres  the same with the paper's multisphere overlap (-contact_bodies spheres)
+#   scene_bodies_flush        two boxes stacked face on face from the start settle by their static overlaps
 #   scene_bodies_rest         a box settling on the floor: static overlap M g / kn, no drift or jitter
 #   scene_bodies_float        a coarse box in water settling at the Archimedes height of its own water
 #   scene_bodies_submerged    a cube held under water feels its buoyancy (boundary pressure from the
@@ -24,6 +26,19 @@ sphdem_scene_clean(bodies_headon)
 sphdem_scene_run(bodies_headon np2 2 120 -options_file ${SPHDEM_SCENES}/bodies_headon.opts)
 add_test(NAME scene_bodies_headon_check COMMAND ${SPHDEM_PYTHON} ${chk} headon ${SPHDEM_SCENE_OUT}/scene_bodies_headon/np2 --restitution 0.5)
 set_tests_properties(scene_bodies_headon_check PROPERTIES FIXTURES_REQUIRED scene_bodies_headon TIMEOUT 60)
+
+# The paper's multisphere body-body overlap (-contact_bodies spheres) on the same collision.
+sphdem_scene_clean(bodies_headon_spheres)
+sphdem_scene_run(bodies_headon_spheres np2 2 120 -options_file ${SPHDEM_SCENES}/bodies_headon.opts -contact_bodies spheres)
+add_test(NAME scene_bodies_headon_spheres_check COMMAND ${SPHDEM_PYTHON} ${chk} headon ${SPHDEM_SCENE_OUT}/scene_bodies_headon_spheres/np2 --restitution 0.5)
+set_tests_properties(scene_bodies_headon_spheres_check PROPERTIES FIXTURES_REQUIRED scene_bodies_headon_spheres TIMEOUT 60)
+
+# Two boxes stacked face on face from the start (-contact_bodies surface, the default): each settles
+# by its static overlap within 2 % (floor) and 5 % (box on box), no drift, no turn, no growing jitter.
+sphdem_scene_clean(bodies_flush)
+sphdem_scene_run(bodies_flush np2 2 300 -options_file ${SPHDEM_SCENES}/bodies_flush.opts)
+add_test(NAME scene_bodies_flush_check COMMAND ${SPHDEM_PYTHON} ${chk} flush ${SPHDEM_SCENE_OUT}/scene_bodies_flush/np2)
+set_tests_properties(scene_bodies_flush_check PROPERTIES FIXTURES_REQUIRED scene_bodies_flush TIMEOUT 60)
 
 sphdem_scene_clean(bodies_rest)
 sphdem_scene_run(bodies_rest np2 2 120 -options_file ${SPHDEM_SCENES}/bodies_rest.opts)
@@ -93,3 +108,7 @@ add_test(NAME effects_body_in_water COMMAND ${chk_ev} --on SphFluidPairs,SphBoun
 add_test(NAME effects_repulsion_off COMMAND ${chk_ev} --on SphBoundaryPres,SphBodyFluidForce --off SphBodyRepulsion --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view -sph_body_repulsion 0)
 set_tests_properties(effects_water_only effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
+sphdem_scene_bad(contact_bodies_one_body "-contact_bodies.*two or more bodies" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -contact_bodies spheres)
+# The same flush stack with the paper's sphere pairs: the coincident surface spheres give no normal,
+# an error that says why and what to do, on every rank.
+sphdem_scene_bad(stack_flush_spheres "placed flush.*-contact_bodies surface" -options_file ${SPHDEM_SCENES}/stability_stack.opts -contact_bodies spheres -out_none -ts_max_steps 5)

@@ -39,11 +39,18 @@
      contact begins when the true surface meets the wall and delta is the true overlap (a sphere's
      bounce on a floor is the analytic one at any s). Walls are exact surfaces, so no inflation is
      needed to see an overlap.
-   - body-body: d_k = s - |xi - xj|, the surface spheres of diameter s (eq. 12 with Ri = Rj = s/2): two
-     point sets can only measure a gap, not an interpenetration, so each body is in effect inflated by
-     s/2 and delta = s - (the smallest point gap); two bodies rest about s - F/kn apart.
-   - x_k is the midpoint of the overlap: (xi + xj)/2 for two spheres, halfway between the (offset)
-     surface point and the wall surface for a wall.
+   - body-body, -contact_bodies surface (default, coupling.h): as a wall, each surface point of one
+     body against the other body's true surface, d_k = -(its signed distance to that body,
+     bodydistance.h), n_k that body's surface normal; points of both bodies count, so a face on a
+     face is seen from both sides. Contact begins when the true surfaces meet, delta is their true
+     overlap, and two bodies rest F/kn into each other (they may start flush).
+   - body-body, -contact_bodies spheres (the paper's multisphere pairs): d_k = s - |xi - xj|, the
+     surface spheres of diameter s (eq. 12 with Ri = Rj = s/2): two point sets can only measure a gap,
+     not an interpenetration, so each body is in effect inflated by s/2 and delta = s - (the smallest
+     point gap); two bodies rest about s - F/kn apart, and bodies placed flush start overlapping by
+     s (their coincident points give no normal: an error).
+   - x_k is the midpoint of the overlap: (xi + xj)/2 for two spheres, halfway between the surface
+     point and the surface it is in (wall or body) otherwise.
 
    Tangential history. Each patch keeps xi, replicated on every rank with the body states (the patch
    sums are the same on every rank), so it survives particles migrating. Per step (symplectic

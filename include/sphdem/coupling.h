@@ -12,6 +12,16 @@
 #include <sphdem/halo.h>
 #include <sphdem/scene.h>
 
+/* How body-body contact measures an overlap (-contact_bodies; contact.h has the law):
+   surface (default): each surface point of one body against the true surface of the other, d_k =
+     -(signed distance of the point to the other body, bodydistance.h), normal the other's surface
+     normal: as body-wall contact, so contact begins when the true surfaces meet and delta is their
+     overlap, and bodies can start flush (face on face);
+   spheres: the paper's multisphere pairs, d_k = s - |x_i - x_j| between surface spheres of diameter s:
+     every body is in effect inflated by s/2, bodies rest about s apart and must start s apart. */
+typedef enum { SPH_CONTACT_BODIES_SURFACE = 0, SPH_CONTACT_BODIES_SPHERES = 1 } SphContactBodies;
+PETSC_EXTERN const char *const SphContactBodiesModes[];
+
 typedef struct {
   MPI_Comm    comm;
   MPI_Op      op;          /* sum over the first part of the buffer, max over the rest */
@@ -19,7 +29,8 @@ typedef struct {
   PetscInt    typelen;     /* its length in reals (0: none yet) */
   SphContact  contact;     /* law, materials and the patch history */
   SphWalls    walls;       /* tank faces and obstacles as exact surfaces */
-  PetscReal   reach;       /* contact distance between two surface spheres [m] */
+  SphContactBodies bodies; /* -contact_bodies */
+  PetscReal   reach;       /* spheres: contact distance between two surface spheres [m]; surface: a margin of the broad phase */
   PetscInt    dem_kind;    /* the kind (SphKind) of the surface spheres */
   /* candidate patches of this evaluation (the same on every rank: from the replicated states) */
   PetscInt    npatch, patchcap;
@@ -28,6 +39,7 @@ typedef struct {
   PetscInt    nwall_patch; /* the first nwall_patch patches are (body, wall), body by body */
   PetscInt   *bodywall;    /* [nbodies + 1] body k's wall patches are [bodywall[k], bodywall[k+1]) */
   PetscBool  *bb;          /* [nbodies] the body has a body-body candidate */
+  PetscInt   *adj_off, *adj_p, adj_cap; /* [nbodies + 1], [2 body-pair patches]: each body's body-pair patches */
   /* the reduction buffer: [start][6 nb fluid totals][npatch SphPatchSums records] */
   PetscReal  *buf, *rbuf;
   PetscInt    bufcap;
