@@ -68,6 +68,13 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
     for (int d = 0; d < 3; d++) { sc->domain_lo[d] = PETSC_MAX_REAL; sc->domain_hi[d] = -PETSC_MAX_REAL; }
   }
   for (int d = 0; d < 3; d++) sc->anchor[d] = sc->has_tank ? sc->tank_origin[d] : (sc->nfluid ? sc->fluid[d] : sc->obstacle[d]);
+  /* A tank whose width is not a whole number of dp: the nearest whole number n of columns, centred
+     across it (x and y), so the water and walls are as symmetric as the tank and the water as wide
+     as it can be (n dp within dp/2 of the width). Laid from its corner, the water of a 150 mm tank at
+     dp = 4 mm (37.5 dp) ended 2 mm from one wall and 4 mm from the other, and a block centred in the
+     tank had 3 and 5 mm of gap beside its faces: the rising block drifted 20 mm and tilted. */
+  if (sc->has_tank)
+    for (int d = 0; d < 2; d++) sc->anchor[d] += 0.5 * (sc->tank_size[d] - sc->dp * PetscFloorReal(sc->tank_size[d] / sc->dp + 0.5));
   PetscFunctionReturn(0);
 }
 

@@ -2,7 +2,8 @@
 #define SPHDEM_SCENE_H
 /* The scene, read from PETSc options: particle spacing, an open-top box tank, fluid blocks, fixed box
    obstacles, gravity and the domain box. All particles sit on one lattice, anchor + (i + 1/2) dp, so
-   walls, obstacles and water fit together at spacing dp; the tank walls lie outside its inner box. */
+   walls, obstacles and water fit together at spacing dp; the tank walls lie outside its inner box.
+   With a tank the lattice is centred across it in x and y (its floor is at the tank's bottom). */
 #include <sphdem/particles.h>
 #include <sphdem/fluid.h>
 #include <sphdem/grid.h>
