@@ -191,11 +191,17 @@ PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, Sph
     PetscCall(SphParticlesGetLocalSize(ps, &n));
     PetscCall(DomainWork(dom, ps, g, NULL, &w));
     PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, w, &dom->imbalance));
-    if (dom->imbalance > part->imbalance_max) {
+    /* Repartition above the threshold, unless the last repartition could do no better than this:
+       with fewer occupied cells than ranks, or a few crowded cells, the best partition stays
+       above the threshold and repartitioning again at every check would only cost. A new attempt
+       then waits until the imbalance has grown by the threshold factor over what was reached. */
+    if (dom->imbalance > part->imbalance_max && dom->imbalance > dom->imbalance_reached * part->imbalance_max) {
       PetscCall(DomainRepartition(dom, ps, g, part, halo));
       nmove = 0;
       for (PetscInt i = 0; i < n; i++) if (dom->work[i] != g->rank) nmove++;
       PetscCall(DomainMigrate(dom, ps, g, nmove, 0));
+      PetscCall(DomainWork(dom, ps, g, NULL, &w));
+      PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, w, &dom->imbalance_reached));
     }
   }
   PetscCall(PetscLogEventEnd(SPH_Migrate, 0, 0, 0, 0));

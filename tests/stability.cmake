@@ -115,6 +115,9 @@ sphdem_scene_clean(stability_empty_rank)
 foreach(np 1 3)
   sphdem_stability(empty_rank ${np} 300)
 endforeach()
+# The drop fills fewer cells than ranks, so no partition gets under the imbalance threshold: the
+# domain is not repartitioned at every check for nothing (20 times in 400 steps before; now 2).
+set_tests_properties(scene_stability_empty_rank_np3 PROPERTIES PASS_REGULAR_EXPRESSION "migrations, [1-5] repartitions;")
 sphdem_stability_check(empty_rank_check scene_stability_empty_rank ${stab} empty_rank ${sd}/scene_stability_empty_rank/np3 --np 3)
 sphdem_stability_check(empty_rank_agree scene_stability_empty_rank ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py --rtol 1e-9
                        ${sd}/scene_stability_empty_rank/np1 ${sd}/scene_stability_empty_rank/np3)

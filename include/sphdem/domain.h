@@ -18,6 +18,7 @@ typedef struct {
   PetscInt  nmigrations, nsorts;
   PetscBool decomposed;
   PetscReal imbalance;     /* at the last check */
+  PetscReal imbalance_reached; /* just after the last repartition (0 before any) */
 } SphDomain;
 
 /* Relative cost of a particle in the pair sweep, the load that the partition balances: a fluid
