@@ -446,18 +446,20 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   char         path[PETSC_MAX_PATH_LEN] = "", *dofs[6];
   PetscReal    stl_scale = 1.0;
   PetscInt     ndof = 6;
+  PetscBool    given[5] = {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE}; /* radius, length, size, stl, stl_scale */
   const char  *pre = prefix ? prefix : "";
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body options", NULL);
   PetscCall(PetscOptionsEnum("-shape", "Body shape", "SphBodySetFromOptions", SphBodyShapes, (PetscEnum)shape, (PetscEnum *)&shape, NULL));
-  PetscCall(PetscOptionsReal("-radius", "Sphere or cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
-  PetscCall(PetscOptionsReal("-length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
+  PetscCall(PetscOptionsReal("-radius", "Sphere or cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, &given[0]));
+  PetscCall(PetscOptionsReal("-length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, &given[1]));
   n = 3;
   PetscCall(PetscOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%ssize takes 3 values, got %" PetscInt_FMT, pre, n);
-  PetscCall(PetscOptionsString("-stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
-  PetscCall(PetscOptionsReal("-stl_scale", "Factor from the STL file's units to m (0.001 for a file in mm) [-]", "SphBodySetFromOptions", stl_scale, &stl_scale, NULL));
+  given[2] = set;
+  PetscCall(PetscOptionsString("-stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), &given[3]));
+  PetscCall(PetscOptionsReal("-stl_scale", "Factor from the STL file's units to m (0.001 for a file in mm) [-]", "SphBodySetFromOptions", stl_scale, &stl_scale, &given[4]));
   PetscCall(PetscOptionsReal("-density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
   PetscCall(PetscOptionsReal("-mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
   n = 3;
@@ -478,6 +480,17 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   PetscCall(PetscOptionsReal("-restitution", "Contact restitution coefficient e (eq. 13), in (0, 1]", "SphBodySetFromOptions", e, &e, NULL));
   PetscCall(PetscOptionsReal("-friction", "Contact friction coefficient mu (eq. 14), >= 0; 0: no tangential force", "SphBodySetFromOptions", mu, &mu, NULL));
   PetscOptionsEnd();
+  {
+    /* a geometry option the chosen shape does not read is an error, not silently ignored */
+    static const char *const geo[5] = {"radius", "length", "size", "stl", "stl_scale"};
+    static const PetscBool   uses[4][5] = {
+      {PETSC_TRUE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE}, /* sphere */
+      {PETSC_FALSE, PETSC_FALSE, PETSC_TRUE, PETSC_FALSE, PETSC_FALSE}, /* box */
+      {PETSC_TRUE, PETSC_TRUE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE},  /* cylinder */
+      {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_TRUE, PETSC_TRUE},  /* mesh */
+    };
+    for (int k = 0; k < 5; k++) PetscCheck(!given[k] || uses[shape][k], comm, PETSC_ERR_ARG_INCOMP, "-%s%s was given, but a %s body does not use it (-%sshape %s): remove it or change the shape", pre, geo[k], SphBodyShapes[shape], pre, SphBodyShapes[shape]);
+  }
   PetscCheck(kn > 0 && PetscIsNormalReal(kn), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%skn must be positive [N/m], got %g", pre, (double)kn);
   PetscCheck(e > 0 && e <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%srestitution must be in (0, 1], got %g", pre, (double)e);
   PetscCheck(mu >= 0 && PetscIsNormalReal(mu + 1), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sfriction must be >= 0, got %g", pre, (double)mu);

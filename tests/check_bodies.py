@@ -203,6 +203,11 @@ def submerged(d, a):
           f" last {a.window} s: mean {fz[late].mean() / buoy:.4f}, range [{fz[late].min() / buoy:.4f}, {fz[late].max() / buoy:.4f}]")
     check("mean vertical water force / rho0 g V - 1", fz[late].mean() / buoy - 1, -a.tol, a.tol)
     check("largest sideways water force / rho0 g V", side.max() / buoy, 0, 1e-3)
+    if a.compare:
+        C = read(a.compare)[0]
+        tc, fc = col(C, "t"), col(C, "fz")
+        lc = tc > tc[-1] - a.window
+        check(f"mean vertical water force / that of {os.path.basename(a.compare.rstrip('/'))} - 1", fz[late].mean() / fc[lc].mean() - 1, -a.compare_tol, a.compare_tol)
     if a.size:
         fluid_inside_box(d, a.size, a.dp)
 
@@ -262,6 +267,8 @@ def main():
     p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]; submerged: relative")
     p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
     p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")
+    p.add_argument("--compare", help="submerged: another run of the same body whose mean vertical force this one must match")
+    p.add_argument("--compare-tol", type=float, default=0.01, help="submerged: relative tolerance of --compare")
     p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")
     p.add_argument("--forces", action="store_true", help="agree: compare the fluid forces too")
     a = p.parse_args()

@@ -77,6 +77,19 @@ add_test(NAME scene_bodies_submerged_check COMMAND ${SPHDEM_PYTHON} ${chk} subme
 add_test(NAME scene_bodies_submerged_agree COMMAND ${SPHDEM_PYTHON} ${chk} agree ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --forces --rtol 1e-6)
 set_tests_properties(scene_bodies_submerged_check scene_bodies_submerged_agree PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged TIMEOUT 60)
 
+# A flat box held under water, 0.1 x 0.05 x 0.025 m (the cube's volume, 2 dp thick), as an STL mesh
+# (tests/data/box_ascii.stl scaled by 0.05) and as the primitive box: the mesh's water-body
+# repulsion reads its sampled distance grid (bodydistance.h) instead of the closed form, and its
+# mean vertical force must match the primitive's within 1 % (measured 0.3 %); both within 15 % of
+# the buoyancy (2 dp is coarse: measured 13.3 % for the primitive, 13.7 % for the mesh), nothing
+# sideways, no water inside.
+sphdem_scene_clean(bodies_submerged_flat)
+sphdem_scene_run(bodies_submerged_flat mesh 2 600 -options_file ${SPHDEM_SCENES}/bodies_submerged_mesh.opts -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/box_ascii.stl)
+sphdem_scene_run(bodies_submerged_flat box 2 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -body0_size 0.1,0.05,0.025)
+add_test(NAME scene_bodies_submerged_flat_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged_flat/mesh --volume 1.25e-4 --tol 0.15 --window 0.2 --dp 0.0125 --size 0.1,0.05,0.025
+         --compare ${SPHDEM_SCENE_OUT}/scene_bodies_submerged_flat/box)
+set_tests_properties(scene_bodies_submerged_flat_check PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged_flat TIMEOUT 60)
+
 # Bad body options on 2 ranks (tests/check_fails.py: non-zero exit, the message on the ranks, no hang).
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
 sphdem_scene_bad(body_shape "Unknown option foo for -body0_shape" ${tiny} -body_count 1 -body0_shape foo)
@@ -112,3 +125,5 @@ sphdem_scene_bad(contact_bodies_one_body "-contact_bodies.*two or more bodies" $
 # The same flush stack with the paper's sphere pairs: the coincident surface spheres give no normal,
 # an error that says why and what to do, on every rank.
 sphdem_scene_bad(stack_flush_spheres "placed flush.*-contact_bodies surface" -options_file ${SPHDEM_SCENES}/stability_stack.opts -contact_bodies spheres -out_none -ts_max_steps 5)
+# A geometry option the body's shape does not use is refused, naming it.
+sphdem_scene_bad(body_shape_option "-body0_size was given, but a mesh body does not use it" -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -body0_shape mesh -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/box_ascii.stl -out_none)
