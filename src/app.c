@@ -143,6 +143,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphBodiesSetFromOptions(&sim->bodies, sim->comm));
   PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
   PetscCall(SphBoundarySetFromOptions(&sim->boundary, sim->comm));
+  PetscCall(SphCheckpointSetFromOptions(&sim->ckpt, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -179,6 +180,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphSceneGenerate(&sim->scene, &sim->fluid, &sim->grid, &sim->ps));
   PetscCall(SphBodiesFreeSamples(&sim->bodies));
   PetscCall(SphCouplingSetUp(&sim->coupling, &sim->bodies, &sim->scene));
+  /* a restart replaces the generated particles and the bodies' states with the checkpoint's */
+  PetscCall(SphCheckpointRead(&sim->ckpt, sim));
 
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem on %d rank(s)\n", sim->size));
   PetscCall(SphSceneView(&sim->scene, v));
@@ -198,6 +201,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
     PetscCall(SphIOGetDirectory(sim->io, &dir));
     PetscCall(SphIOIsOff(sim->io, &none));
     PetscCall(SphBodyIOSetUp(&sim->bodyio, sim->comm, dir, sim->bodies.out_interval, (PetscBool)(sim->bodies.n > 0 && !none)));
+    PetscCall(SphCheckpointApplyBodyOutput(&sim->ckpt, sim));
+    PetscCheck(!none || (sim->ckpt.interval == 0 && sim->ckpt.max_walltime == 0), sim->comm, PETSC_ERR_ARG_INCOMP, "-ts_checkpoint_interval and -ts_max_walltime write D/checkpoint.h5: remove -out_none");
   }
   PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -217,7 +222,7 @@ PetscErrorCode SphSimRun(SphSim *sim)
   loc[1] = rssd;
   PetscCall(MPIU_Allreduce(loc, tot, 2, MPIU_PETSCLOGDOUBLE, MPI_SUM, sim->comm));
   PetscCall(SphParticlesGetGlobalSize(&sim->ps, &N));
-  PetscCall(PetscPrintf(sim->comm, "Run: %" PetscInt_FMT " steps, %.3f s simulated, %.2f s wall in the loop; %.4g particle-steps/s, %.4g pair interactions/s\n", sim->ts.step, (double)sim->ts.t, sim->ts.wall_run, sim->ts.particle_steps / sim->ts.wall_run, sim->ts.pairs / sim->ts.wall_run));
+  PetscCall(PetscPrintf(sim->comm, "Run: %" PetscInt_FMT " steps, %.3f s simulated, %.2f s wall in the loop; %.4g particle-steps/s, %.4g pair interactions/s\n", sim->ts.step - sim->ts.step0, (double)(sim->ts.t - sim->ts.t0), sim->ts.wall_run, sim->ts.particle_steps / sim->ts.wall_run, sim->ts.pairs / sim->ts.wall_run));
   PetscCall(PetscPrintf(sim->comm, "Memory: peak resident %.1f MB over all ranks (%.0f bytes/particle); %.1f MB above start-up (%.0f bytes/particle)\n", tot[0] / 1024.0, tot[0] * 1024.0 / PetscMax(N, 1), tot[1] / 1024.0, tot[1] * 1024.0 / PetscMax(N, 1)));
   {
     PetscInt ng = sim->halo.ng, ngs;
@@ -240,5 +245,6 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphCouplingDestroy(&sim->coupling));
   PetscCall(SphBodiesDestroy(&sim->bodies));
   PetscCall(SphBoundaryDestroy(&sim->boundary));
+  PetscCall(SphCheckpointDestroy(&sim->ckpt));
   PetscFunctionReturn(0);
 }

@@ -33,6 +33,31 @@ PetscErrorCode SphBodyIOSetUp(SphBodyIO *io, MPI_Comm comm, const char dir[], Pe
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SphBodyIOSetHistory(SphBodyIO *io, PetscInt nrows, const double rows[], PetscReal next)
+{
+  int err = 0;
+
+  PetscFunctionBeginUser;
+  io->next = next;
+  if (!io->active || io->rank) PetscFunctionReturn(0);
+  if (nrows > io->cap) {
+    PetscCall(PetscFree(io->rows));
+    io->cap = nrows + 1024;
+    PetscCall(PetscMalloc1((size_t)io->cap * SPH_BODYIO_NCOL, &io->rows));
+  }
+  if (nrows) PetscCall(PetscArraycpy(io->rows, rows, (size_t)nrows * SPH_BODYIO_NCOL));
+  io->nrows = nrows;
+  /* bodies.csv again from the header and the rows up to the restart (SetUp opened it anew) */
+  for (PetscInt r = 0; r < nrows && !err; r++) {
+    const double *v = rows + (size_t)r * SPH_BODYIO_NCOL;
+    if (fprintf((FILE *)io->csv, "%.10g,%d", v[0], (int)v[1]) < 0) err = 1;
+    for (int c = 2; c < SPH_BODYIO_NCOL && !err; c++) if (fprintf((FILE *)io->csv, ",%.10g", v[c]) < 0) err = 1;
+    if (!err && fprintf((FILE *)io->csv, "\n") < 0) err = 1;
+  }
+  if (err) io->failed = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphBodyIOWrite(SphBodyIO *io, PetscReal t, const SphBodies *bs, PetscBool force)
 {
   PetscFunctionBeginUser;

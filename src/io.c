@@ -4,10 +4,11 @@
 #define _POSIX_C_SOURCE 200809L /* mkdir, stat under -std=c11 */
 #include <sphdem/io.h>
 #include <sphdem/log.h>
-#include <hdf5.h>
+#include <sphdem/h5util.h>
 #include <errno.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -37,14 +38,10 @@ struct _n_SphIO {
   SphIOEntry *out;       /* every written step, for rewriting the XDMF index */
   int32_t    *ibuf;      /* scratch for kind and rank, converted to int32, grown on demand */
   PetscInt    ibuf_size; /* entries */
+  PetscBool   restart;   /* SphIOSetHistory: continue a run from time t_restart */
+  PetscReal   t_restart;
 };
 
-/* Evaluate an HDF5 call (herr_t or hid_t); negative means failure. The HDF5 error stack has
-   already been printed by the library's default handler. */
-#define SphH5Call(expr, fname) \
-  do { \
-    if (PetscUnlikely((expr) < 0)) SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 call %s failed for %s", #expr, fname); \
-  } while (0)
 
 PetscErrorCode SphIOCreate(MPI_Comm comm, SphIO *io)
 {
@@ -98,6 +95,82 @@ static int MkdirP(const char *dir)
   return 0;
 }
 
+/* A restart continues D/diagnostics.csv: keep its header and the rows up to time t (a run restarted
+   from an earlier checkpoint drops the rows after it); no file yet: a new one with the header.
+   Returns 0 or an errno. */
+static int TruncateDiagnostics(const char *path, PetscReal t)
+{
+  FILE  *fp = fopen(path, "r");
+  char **keep = NULL, line[1024];
+  size_t n = 0, cap = 0;
+  int    err = 0;
+
+  if (!fp) {
+    if (errno != ENOENT) return errno;
+    fp = fopen(path, "w");
+    if (!fp) return errno;
+    if (fprintf(fp, "time,dt,step,ekin,epot,vmax,rhomin,rhomax,nparticles\n") < 0) err = EIO;
+    if (fclose(fp) != 0 && !err) err = errno;
+    return err;
+  }
+  while (fgets(line, sizeof(line), fp)) {
+    const int header = n == 0;
+    if (!header && !(strtod(line, NULL) <= t * (1 + 1e-12) + 1e-300)) break;
+    if (n == cap) {
+      char **g = (char **)realloc(keep, (cap = 2 * cap + 64) * sizeof(char *));
+      if (!g) { err = ENOMEM; break; }
+      keep = g;
+    }
+    if (!(keep[n] = strdup(line))) { err = ENOMEM; break; }
+    n++;
+  }
+  fclose(fp);
+  if (!err) {
+    fp = fopen(path, "w");
+    if (!fp) err = errno;
+    for (size_t i = 0; fp && i < n && !err; i++) if (fputs(keep[i], fp) < 0) err = EIO;
+    if (fp && fclose(fp) != 0 && !err) err = errno;
+  }
+  for (size_t i = 0; i < n; i++) free(keep[i]);
+  free(keep);
+  return err;
+}
+
+PetscErrorCode SphIOGetHistory(SphIO io, PetscInt *n, PetscReal **t, PetscInt64 **np, PetscInt **has_body, PetscReal *next)
+{
+  PetscFunctionBeginUser;
+  *n    = io->nout;
+  *next = io->next;
+  PetscCall(PetscMalloc3(io->nout + 1, t, io->nout + 1, np, io->nout + 1, has_body));
+  for (PetscInt k = 0; k < io->nout; k++) {
+    (*t)[k]        = io->out[k].time;
+    (*np)[k]       = io->out[k].n;
+    (*has_body)[k] = io->out[k].has_body;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphIOSetHistory(SphIO io, PetscInt n, const PetscReal t[], const PetscInt64 np[], const PetscInt has_body[], PetscReal next, PetscReal t_restart)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(!io->setup, io->comm, PETSC_ERR_ORDER, "Call SphIOSetHistory() before SphIOSetUp()");
+  PetscCheck(n >= 0, io->comm, PETSC_ERR_ARG_OUTOFRANGE, "Negative number of written steps %" PetscInt_FMT, n);
+  PetscCall(PetscFree(io->out));
+  io->maxout = n + 64;
+  PetscCall(PetscMalloc1(io->maxout, &io->out));
+  for (PetscInt k = 0; k < n; k++) {
+    io->out[k].time     = t[k];
+    io->out[k].n        = np[k];
+    io->out[k].has_body = has_body[k] ? PETSC_TRUE : PETSC_FALSE;
+    PetscCall(PetscSNPrintf(io->out[k].file, sizeof(io->out[k].file), "particles_%05" PetscInt_FMT ".h5", k));
+  }
+  io->nout      = n;
+  io->next      = next;
+  io->restart   = PETSC_TRUE;
+  io->t_restart = t_restart;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphIOSetUp(SphIO io)
 {
   int  status[2] = {0, 0}; /* stage that failed (1 mkdir, 2 csv), errno */
@@ -115,11 +188,14 @@ PetscErrorCode SphIOSetUp(SphIO io)
       status[1] = err;
     } else {
       PetscCall(PetscSNPrintf(path, sizeof(path), "%s/diagnostics.csv", io->dir));
-      io->csv = fopen(path, "w");
-      if (!io->csv) {
+      if (io->restart) status[1] = TruncateDiagnostics(path, io->t_restart);
+      if (status[1]) status[0] = 2;
+      else if (io->restart) io->csv = fopen(path, "a");
+      else io->csv = fopen(path, "w");
+      if (!status[0] && !io->csv) {
         status[0] = 2;
         status[1] = errno;
-      } else if (fprintf(io->csv, "time,dt,step,ekin,epot,vmax,rhomin,rhomax,nparticles\n") < 0 || fflush(io->csv) != 0) {
+      } else if ((!io->restart && fprintf(io->csv, "time,dt,step,ekin,epot,vmax,rhomin,rhomax,nparticles\n") < 0) || fflush(io->csv) != 0) {
         status[0] = 2;
         status[1] = errno;
       }
@@ -161,49 +237,6 @@ PetscErrorCode SphIOOutputDue(SphIO io, PetscReal t, PetscBool *due)
   if (io->none) *due = PETSC_FALSE;
   else if (io->nout == 0) *due = PETSC_TRUE; /* the first state is always written */
   else *due = (io->interval > 0 && t >= io->next - 1e-9 * io->interval) ? PETSC_TRUE : PETSC_FALSE;
-  PetscFunctionReturn(0);
-}
-
-/* Write one dataset of ncol columns (ncol = 1: rank-1 dataset) collectively; this rank's block is
-   rows [off, off+n). A rank with no rows selects nothing but still takes part in the collective. */
-static PetscErrorCode WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname)
-{
-  const int rnk      = ncol > 1 ? 2 : 1;
-  hsize_t   fdims[2] = {nglobal, ncol}, mdims[2] = {n, ncol}, start[2] = {off, 0};
-  hid_t     fspace, mspace, dset;
-  double    dummy = 0; /* HDF5 rejects a NULL buffer even for an empty selection in some versions */
-
-  PetscFunctionBeginUser;
-  SphH5Call(fspace = H5Screate_simple(rnk, fdims, NULL), fname);
-  SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
-  if (n > 0) {
-    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
-  } else {
-    SphH5Call(H5Sselect_none(fspace), fname);
-    SphH5Call(H5Sselect_none(mspace), fname);
-    buf = &dummy;
-  }
-  SphH5Call(dset = H5Dcreate2(fid, name, ftype, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), fname);
-  /* an empty dataset has no storage address and a collective write to it fails; every rank knows
-     nglobal, so all skip together */
-  if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, buf), fname);
-  SphH5Call(H5Dclose(dset), fname);
-  SphH5Call(H5Sclose(mspace), fname);
-  SphH5Call(H5Sclose(fspace), fname);
-  PetscFunctionReturn(0);
-}
-
-/* Root-group scalar attribute; every rank writes the same value (HDF5 metadata is collective). */
-static PetscErrorCode WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid_t mtype, const void *val, const char *fname)
-{
-  hid_t space, attr;
-
-  PetscFunctionBeginUser;
-  SphH5Call(space = H5Screate(H5S_SCALAR), fname);
-  SphH5Call(attr = H5Acreate2(fid, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT), fname);
-  SphH5Call(H5Awrite(attr, mtype, val), fname);
-  SphH5Call(H5Aclose(attr), fname);
-  SphH5Call(H5Sclose(space), fname);
   PetscFunctionReturn(0);
 }
 
@@ -321,25 +354,25 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
     const int64_t step64 = step;
     const double  time64 = t;
 
-    PetscCall(WriteDataset(fid, dxpl, "position", F64, D, 3, N, o, n, f->x, fname));
-    PetscCall(WriteDataset(fid, dxpl, "velocity", F64, D, 3, N, o, n, f->v, fname));
-    PetscCall(WriteDataset(fid, dxpl, "density", F64, D, 1, N, o, n, f->rho, fname));
-    PetscCall(WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, f->p, fname));
-    PetscCall(WriteDataset(fid, dxpl, "mass", F64, D, 1, N, o, n, f->m, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "position", F64, D, 3, N, o, n, f->x, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "velocity", F64, D, 3, N, o, n, f->v, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "density", F64, D, 1, N, o, n, f->rho, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, f->p, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "mass", F64, D, 1, N, o, n, f->m, fname));
     /* int32 copies keep the file layout independent of PetscInt's width and let HDF5 stay
        collective (a type conversion would make it fall back to independent I/O) */
     for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->kind[i];
-    PetscCall(WriteDataset(fid, dxpl, "kind", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
-    PetscCall(WriteDataset(fid, dxpl, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, N, o, n, f->id, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "kind", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, N, o, n, f->id, fname));
     if (f->rank) for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->rank[i];
     else for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)io->rank;
-    PetscCall(WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    PetscCall(SphH5WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
     if (f->body) { /* scenes with bodies: each particle's body index, -1 for fluid and walls */
       for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->body[i];
-      PetscCall(WriteDataset(fid, dxpl, "body", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+      PetscCall(SphH5WriteDataset(fid, dxpl, "body", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
     }
-    PetscCall(WriteAttribute(fid, "time", F64, D, &time64, fname));
-    PetscCall(WriteAttribute(fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step64, fname));
+    PetscCall(SphH5WriteAttribute(fid, "time", F64, D, &time64, fname));
+    PetscCall(SphH5WriteAttribute(fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step64, fname));
   }
   SphH5Call(H5Pclose(dxpl), fname);
   SphH5Call(H5Fclose(fid), fname);

@@ -264,8 +264,12 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
   char       why[256] = "";
 
   PetscFunctionBeginUser;
-  ts->t = 0;
-  ts->step = 0;
+  if (!sim->ckpt.restarting) { /* else SphCheckpointRead set them */
+    ts->t    = 0;
+    ts->step = 0;
+  }
+  ts->t0    = ts->t;
+  ts->step0 = ts->step;
   PetscCall(PetscTime(&ts->wall0));
   PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
   if (due) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
@@ -335,6 +339,20 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
     PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
     if (due && !nbad) { PetscCall(WriteOutput(sim)); PetscCall(SphBodyIOFlush(&sim->bodyio)); last_out = ts->t; }
+    if (!nbad && sim->ckpt.interval > 0 && ts->t >= sim->ckpt.next * (1 - 1e-12) && ts->t < ts->max_time * (1 - 1e-12)) PetscCall(SphCheckpointWrite(&sim->ckpt, sim));
+    if (!nbad && sim->ckpt.max_walltime > 0 && ts->step % 10 == 0) {
+      /* rank 0's clock decides, so that every rank stops at the same step */
+      PetscLogDouble now;
+      int            stop;
+      PetscCall(PetscTime(&now));
+      stop = now - ts->wall0 > sim->ckpt.max_walltime;
+      PetscCallMPI(MPI_Bcast(&stop, 1, MPI_INT, 0, sim->comm));
+      if (stop) {
+        PetscCall(PetscPrintf(sim->comm, "Stopped at the wall-time limit (-ts_max_walltime %g s) at t = %g s, step %" PetscInt_FMT ": continue with -ts_restart <out_dir>/checkpoint.h5\n", (double)sim->ckpt.max_walltime, (double)ts->t, ts->step));
+        ts->stopped_walltime = PETSC_TRUE;
+        break;
+      }
+    }
   }
   {
     PetscLogDouble now, loc[2] = {ts->particle_steps, 2 * ts->pairs}, glob[2];
@@ -352,5 +370,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
   }
   if (last_out != ts->t) PetscCall(WriteOutput(sim));
   PetscCall(SphBodyIOFlush(&sim->bodyio));
+  /* the state at the end, so that a run can be continued to a later -ts_max_time */
+  if (sim->ckpt.interval > 0 || sim->ckpt.max_walltime > 0) PetscCall(SphCheckpointWrite(&sim->ckpt, sim));
   PetscFunctionReturn(0);
 }

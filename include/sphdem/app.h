@@ -15,6 +15,7 @@
 #include <sphdem/coupling.h>
 #include <sphdem/bodyio.h>
 #include <sphdem/boundary.h>
+#include <sphdem/checkpoint.h>
 
 typedef struct _n_SphSim {
   MPI_Comm       comm;
@@ -32,6 +33,7 @@ typedef struct _n_SphSim {
   SphCoupling    coupling;
   SphBodyIO      bodyio;
   SphBoundary    boundary;
+  SphCheckpoint  ckpt;
   PetscBool      has_fluid; /* the scene holds water: the SPH sweep runs */
   PetscBool      help;
   PetscLogDouble rss0; /* resident memory before the particles (kB), this rank */

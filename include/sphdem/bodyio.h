@@ -25,6 +25,9 @@ typedef struct {
 PETSC_EXTERN PetscErrorCode SphBodyIOSetUp(SphBodyIO *, MPI_Comm, const char dir[], PetscReal interval, PetscBool active);
 /* Append the rows of time t when due (or when force is true). */
 PETSC_EXTERN PetscErrorCode SphBodyIOWrite(SphBodyIO *, PetscReal t, const SphBodies *, PetscBool force);
+/* After SphBodyIOSetUp, to continue a run from a checkpoint (rank 0's rows up to the restart,
+   NULL elsewhere): bodies.csv gets them back after its header, bodies.h5 at the next flush. */
+PETSC_EXTERN PetscErrorCode SphBodyIOSetHistory(SphBodyIO *, PetscInt nrows, const double rows[], PetscReal next);
 /* Rewrite bodies.h5 from every row so far and report a failed write on every rank. Collective. */
 PETSC_EXTERN PetscErrorCode SphBodyIOFlush(SphBodyIO *);
 PETSC_EXTERN PetscErrorCode SphBodyIODestroy(SphBodyIO *);

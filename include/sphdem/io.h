@@ -29,6 +29,12 @@ PETSC_EXTERN PetscErrorCode SphIOOutputDue(SphIO, PetscReal t, PetscBool *due);
 PETSC_EXTERN PetscErrorCode SphIOWriteParticles(SphIO, PetscReal t, PetscInt step, const SphFields *f);
 /* Append one row to D/diagnostics.csv (rank 0 writes; values must already be global). */
 PETSC_EXTERN PetscErrorCode SphIOWriteDiagnostics(SphIO, const SphDiagnostics *);
+/* Checkpoints (checkpoint.h): the steps written so far (time, global particle count, whether the
+   file has /body; arrays allocated with PetscMalloc3, freed with PetscFree3) and the next output
+   time; and, before SphIOSetUp, the same given back to continue a run from time t_restart: the next
+   file is particles_<n>.h5, sphdem.xmf lists all, and diagnostics.csv keeps its rows up to t_restart. */
+PETSC_EXTERN PetscErrorCode SphIOGetHistory(SphIO, PetscInt *n, PetscReal **t, PetscInt64 **np, PetscInt **has_body, PetscReal *next);
+PETSC_EXTERN PetscErrorCode SphIOSetHistory(SphIO, PetscInt n, const PetscReal t[], const PetscInt64 np[], const PetscInt has_body[], PetscReal next, PetscReal t_restart);
 PETSC_EXTERN PetscErrorCode SphIOGetDirectory(SphIO, const char **);
 /* -out_none was given: nothing is written. */
 PETSC_EXTERN PetscErrorCode SphIOIsOff(SphIO, PetscBool *);

@@ -19,7 +19,10 @@ typedef struct {
   /* state */
   PetscReal t, dt, dt_stable;
   PetscInt  step;
+  PetscReal t0;    /* time and step the loop started from (0, or a restart's) */
+  PetscInt  step0;
   PetscBool warned_dt;
+  PetscBool stopped_walltime; /* the loop stopped at -ts_max_walltime (checkpoint.h) */
   PetscLogDouble wall0, wall_run;
   PetscLogDouble particle_steps, pairs;
 } SphTS;

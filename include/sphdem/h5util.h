@@ -1,0 +1,27 @@
+#ifndef SPHDEM_H5UTIL_H
+#define SPHDEM_H5UTIL_H
+/* Collective parallel-HDF5 helpers shared by the particle output (io.c) and the checkpoints
+   (checkpoint.c): a table of ncol columns whose rows are spread over the ranks, and root-group
+   scalar attributes. */
+#include <petscsys.h>
+#include <hdf5.h>
+
+/* Evaluate an HDF5 call (herr_t or hid_t); negative means failure. The HDF5 error stack has
+   already been printed by the library's default handler. */
+#define SphH5Call(expr, fname) \
+  do { \
+    if (PetscUnlikely((expr) < 0)) SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 call %s failed for %s", #expr, fname); \
+  } while (0)
+
+/* Create dataset `name` of nglobal rows and ncol columns (ncol = 1: rank 1) and write this rank's
+   rows [off, off + n) collectively; a rank with no rows takes part with an empty selection. */
+PETSC_EXTERN PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname);
+/* Read rows [off, off + n) of dataset `name` (ncol columns) collectively; *nglobal (if not NULL)
+   gets its row count, checked against ncol. */
+PETSC_EXTERN PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *name, hid_t mtype, hsize_t ncol, hsize_t off, hsize_t n, void *buf, const char *fname);
+/* Rows of dataset `name` (0 if it has none), checking that it has ncol columns. */
+PETSC_EXTERN PetscErrorCode SphH5DatasetRows(hid_t fid, const char *name, hsize_t ncol, hsize_t *nrows, const char *fname);
+/* Root-group scalar attribute; every rank writes the same value (HDF5 metadata is collective). */
+PETSC_EXTERN PetscErrorCode SphH5WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid_t mtype, const void *val, const char *fname);
+PETSC_EXTERN PetscErrorCode SphH5ReadAttribute(hid_t fid, const char *name, hid_t mtype, void *val, const char *fname);
+#endif

@@ -1,0 +1,102 @@
+#include <sphdem/h5util.h>
+
+/* Write one dataset of ncol columns (ncol = 1: rank-1 dataset) collectively; this rank's block is
+   rows [off, off+n). A rank with no rows selects nothing but still takes part in the collective. */
+PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname)
+{
+  const int rnk      = ncol > 1 ? 2 : 1;
+  hsize_t   fdims[2] = {nglobal, ncol}, mdims[2] = {n, ncol}, start[2] = {off, 0};
+  hid_t     fspace, mspace, dset;
+  double    dummy = 0; /* HDF5 rejects a NULL buffer even for an empty selection in some versions */
+
+  PetscFunctionBeginUser;
+  SphH5Call(fspace = H5Screate_simple(rnk, fdims, NULL), fname);
+  SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
+  if (n > 0) {
+    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
+  } else {
+    SphH5Call(H5Sselect_none(fspace), fname);
+    SphH5Call(H5Sselect_none(mspace), fname);
+    buf = &dummy;
+  }
+  SphH5Call(dset = H5Dcreate2(fid, name, ftype, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), fname);
+  /* an empty dataset has no storage address and a collective write to it fails; every rank knows
+     nglobal, so all skip together */
+  if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, buf), fname);
+  SphH5Call(H5Dclose(dset), fname);
+  SphH5Call(H5Sclose(mspace), fname);
+  SphH5Call(H5Sclose(fspace), fname);
+  PetscFunctionReturn(0);
+}
+
+/* Root-group scalar attribute; every rank writes the same value (HDF5 metadata is collective). */
+PetscErrorCode SphH5WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid_t mtype, const void *val, const char *fname)
+{
+  hid_t space, attr;
+
+  PetscFunctionBeginUser;
+  SphH5Call(space = H5Screate(H5S_SCALAR), fname);
+  SphH5Call(attr = H5Acreate2(fid, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT), fname);
+  SphH5Call(H5Awrite(attr, mtype, val), fname);
+  SphH5Call(H5Aclose(attr), fname);
+  SphH5Call(H5Sclose(space), fname);
+  PetscFunctionReturn(0);
+}
+
+
+PetscErrorCode SphH5DatasetRows(hid_t fid, const char *name, hsize_t ncol, hsize_t *nrows, const char *fname)
+{
+  hid_t   dset, space;
+  hsize_t dims[2] = {0, 1};
+  int     rnk;
+
+  PetscFunctionBeginUser;
+  SphH5Call(dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
+  SphH5Call(space = H5Dget_space(dset), fname);
+  SphH5Call(rnk = H5Sget_simple_extent_ndims(space), fname);
+  PetscCheck(rnk == (ncol > 1 ? 2 : 1), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has rank %d, expected %d", fname, name, rnk, ncol > 1 ? 2 : 1);
+  SphH5Call(H5Sget_simple_extent_dims(space, dims, NULL), fname);
+  PetscCheck(rnk == 1 || dims[1] == ncol, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has %llu columns, expected %llu", fname, name, (unsigned long long)dims[1], (unsigned long long)ncol);
+  *nrows = dims[0];
+  SphH5Call(H5Sclose(space), fname);
+  SphH5Call(H5Dclose(dset), fname);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *name, hid_t mtype, hsize_t ncol, hsize_t off, hsize_t n, void *buf, const char *fname)
+{
+  const int rnk      = ncol > 1 ? 2 : 1;
+  hsize_t   mdims[2] = {n, ncol}, start[2] = {off, 0}, nrows;
+  hid_t     fspace, mspace, dset;
+  double    dummy[3];
+
+  PetscFunctionBeginUser;
+  PetscCall(SphH5DatasetRows(fid, name, ncol, &nrows, fname));
+  PetscCheck(off + n <= nrows, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has %llu rows, reading [%llu, %llu)", fname, name, (unsigned long long)nrows, (unsigned long long)off, (unsigned long long)(off + n));
+  SphH5Call(dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
+  SphH5Call(fspace = H5Dget_space(dset), fname);
+  SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
+  if (n > 0) {
+    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
+  } else {
+    SphH5Call(H5Sselect_none(fspace), fname);
+    SphH5Call(H5Sselect_none(mspace), fname);
+    buf = dummy;
+  }
+  if (nrows > 0) SphH5Call(H5Dread(dset, mtype, mspace, fspace, dxpl, buf), fname);
+  SphH5Call(H5Sclose(mspace), fname);
+  SphH5Call(H5Sclose(fspace), fname);
+  SphH5Call(H5Dclose(dset), fname);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphH5ReadAttribute(hid_t fid, const char *name, hid_t mtype, void *val, const char *fname)
+{
+  hid_t attr;
+
+  PetscFunctionBeginUser;
+  SphH5Call(attr = H5Aopen(fid, name, H5P_DEFAULT), fname);
+  SphH5Call(H5Aread(attr, mtype, val), fname);
+  SphH5Call(H5Aclose(attr), fname);
+  PetscFunctionReturn(0);
+}
