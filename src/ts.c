@@ -232,8 +232,9 @@ static PetscErrorCode Monitor(SphSim *sim, const SphFields *f)
   PetscCall(SphIOWriteDiagnostics(sim->io, &dg));
   PetscCall(PetscTime(&now));
   el = now - ts->wall0;
-  if (ts->t > 0) left = el * (ts->max_time - ts->t) / ts->t;
-  if (ts->max_steps < PETSC_MAX_INT && ts->step > 0) left = PetscMin(left, el * (ts->max_steps - ts->step) / ts->step);
+  /* from this run's own progress (a restart starts at t0, step0) */
+  if (ts->t > ts->t0) left = el * (ts->max_time - ts->t) / (ts->t - ts->t0);
+  if (ts->max_steps < PETSC_MAX_INT && ts->step > ts->step0) left = PetscMin(left, el * (ts->max_steps - ts->step) / (ts->step - ts->step0));
   if (sim->has_fluid) PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  vmax %.3f m/s  rho [%.2f, %.2f]  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax, el, left));
   else PetscCall(PetscPrintf(sim->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  (no water)  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, el, left));
   for (PetscInt k = 0; k < PetscMin(sim->bodies.n, 4); k++) {
