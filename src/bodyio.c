@@ -33,6 +33,15 @@ PetscErrorCode SphBodyIOSetUp(SphBodyIO *io, MPI_Comm comm, const char dir[], Pe
   PetscFunctionReturn(0);
 }
 
+/* One row of bodies.csv (column 1, the body index, as an integer); nonzero if the write failed. */
+static int WriteRow(FILE *fp, const double *r)
+{
+  int bad = fprintf(fp, "%.10g,%d", r[0], (int)r[1]) < 0;
+  for (int c = 2; c < SPH_BODYIO_NCOL; c++) bad |= fprintf(fp, ",%.10g", r[c]) < 0;
+  bad |= fprintf(fp, "\n") < 0;
+  return bad;
+}
+
 PetscErrorCode SphBodyIOSetHistory(SphBodyIO *io, PetscInt nrows, const double rows[], PetscReal next)
 {
   int err = 0;
@@ -48,12 +57,7 @@ PetscErrorCode SphBodyIOSetHistory(SphBodyIO *io, PetscInt nrows, const double r
   if (nrows) PetscCall(PetscArraycpy(io->rows, rows, (size_t)nrows * SPH_BODYIO_NCOL));
   io->nrows = nrows;
   /* bodies.csv again from the header and the rows up to the restart (SetUp opened it anew) */
-  for (PetscInt r = 0; r < nrows && !err; r++) {
-    const double *v = rows + (size_t)r * SPH_BODYIO_NCOL;
-    if (fprintf((FILE *)io->csv, "%.10g,%d", v[0], (int)v[1]) < 0) err = 1;
-    for (int c = 2; c < SPH_BODYIO_NCOL && !err; c++) if (fprintf((FILE *)io->csv, ",%.10g", v[c]) < 0) err = 1;
-    if (!err && fprintf((FILE *)io->csv, "\n") < 0) err = 1;
-  }
+  for (PetscInt r = 0; r < nrows && !err; r++) err = WriteRow((FILE *)io->csv, rows + (size_t)r * SPH_BODYIO_NCOL);
   if (err) io->failed = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
@@ -90,11 +94,7 @@ PetscErrorCode SphBodyIOWrite(SphBodyIO *io, PetscReal t, const SphBodies *bs, P
     for (int d = 0; d < 4; d++) r[5 + d] = b->q[d];
     io->nrows++;
     if (io->csv && !io->failed) {
-      FILE *fp = (FILE *)io->csv;
-      int   bad = fprintf(fp, "%.10g,%d", r[0], (int)k) < 0;
-      for (int c = 2; c < SPH_BODYIO_NCOL; c++) bad |= fprintf(fp, ",%.10g", r[c]) < 0;
-      bad |= fprintf(fp, "\n") < 0;
-      if (bad) io->failed = PETSC_TRUE;
+      if (WriteRow((FILE *)io->csv, r)) io->failed = PETSC_TRUE;
     }
   }
   PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));

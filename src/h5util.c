@@ -1,5 +1,21 @@
 #include <sphdem/h5util.h>
 
+/* Select this rank's rows [off, off + n) of the file space and the whole memory space; a rank with
+   no rows selects nothing (it still takes part in the collective) and gets a dummy buffer, since
+   HDF5 rejects a NULL one even for an empty selection in some versions. */
+static PetscErrorCode SelectRows(hid_t fspace, hid_t mspace, const hsize_t start[2], const hsize_t count[2], void **buf, void *dummy, const char *fname)
+{
+  PetscFunctionBeginUser;
+  if (count[0] > 0) {
+    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, count, NULL), fname);
+  } else {
+    SphH5Call(H5Sselect_none(fspace), fname);
+    SphH5Call(H5Sselect_none(mspace), fname);
+    *buf = dummy;
+  }
+  PetscFunctionReturn(0);
+}
+
 /* Write one dataset of ncol columns (ncol = 1: rank-1 dataset) collectively; this rank's block is
    rows [off, off+n). A rank with no rows selects nothing but still takes part in the collective. */
 PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname)
@@ -7,22 +23,17 @@ PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t 
   const int rnk      = ncol > 1 ? 2 : 1;
   hsize_t   fdims[2] = {nglobal, ncol}, mdims[2] = {n, ncol}, start[2] = {off, 0};
   hid_t     fspace, mspace, dset;
-  double    dummy = 0; /* HDF5 rejects a NULL buffer even for an empty selection in some versions */
+  double    dummy = 0;
+  void     *b = (void *)buf;
 
   PetscFunctionBeginUser;
   SphH5Call(fspace = H5Screate_simple(rnk, fdims, NULL), fname);
   SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
-  if (n > 0) {
-    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
-  } else {
-    SphH5Call(H5Sselect_none(fspace), fname);
-    SphH5Call(H5Sselect_none(mspace), fname);
-    buf = &dummy;
-  }
+  PetscCall(SelectRows(fspace, mspace, start, mdims, &b, &dummy, fname));
   SphH5Call(dset = H5Dcreate2(fid, name, ftype, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), fname);
   /* an empty dataset has no storage address and a collective write to it fails; every rank knows
      nglobal, so all skip together */
-  if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, buf), fname);
+  if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, b), fname);
   SphH5Call(H5Dclose(dset), fname);
   SphH5Call(H5Sclose(mspace), fname);
   SphH5Call(H5Sclose(fspace), fname);
@@ -76,13 +87,7 @@ PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *name, hid_t m
   SphH5Call(dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
   SphH5Call(fspace = H5Dget_space(dset), fname);
   SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
-  if (n > 0) {
-    SphH5Call(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, mdims, NULL), fname);
-  } else {
-    SphH5Call(H5Sselect_none(fspace), fname);
-    SphH5Call(H5Sselect_none(mspace), fname);
-    buf = dummy;
-  }
+  PetscCall(SelectRows(fspace, mspace, start, mdims, &buf, dummy, fname));
   if (nrows > 0) SphH5Call(H5Dread(dset, mtype, mspace, fspace, dxpl, buf), fname);
   SphH5Call(H5Sclose(mspace), fname);
   SphH5Call(H5Sclose(fspace), fname);
