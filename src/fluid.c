@@ -84,7 +84,7 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
     fl->cap[s] = 0;
   }
-  PetscCall(PetscFree2(fl->jl, fl->mk));
+  PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
   PetscCall(PetscFree(fl->nfl));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
@@ -93,11 +93,14 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
 PetscErrorCode SphFluidReserve(SphFluid *fl, PetscInt s, PetscInt n)
 {
   PetscFunctionBeginUser;
-  if (n <= fl->cap[s] && fl->acc[s]) PetscFunctionReturn(0);
+  if (n <= fl->cap[s] && fl->P[s]) PetscFunctionReturn(0);
   PetscCall(PetscFree5(fl->acc[s], fl->drho[s], fl->xsph[s], fl->P[s], fl->ir[s]));
   PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
   fl->cap[s] = n + n / 50 + 64;
-  PetscCall(PetscMalloc5(3 * fl->cap[s], &fl->acc[s], fl->cap[s], &fl->drho[s], 3 * fl->cap[s], &fl->xsph[s], fl->cap[s], &fl->P[s], fl->cap[s], &fl->ir[s]));
+  {
+    const PetscInt nr = s == 0 ? fl->cap[s] : 0; /* ghosts carry no rates (fluid.h) */
+    PetscCall(PetscMalloc5(3 * nr, &fl->acc[s], nr, &fl->drho[s], 3 * nr, &fl->xsph[s], fl->cap[s], &fl->P[s], fl->cap[s], &fl->ir[s]));
+  }
   PetscCall(PetscMalloc3(fl->cap[s], &fl->xf[s], fl->cap[s], &fl->yf[s], fl->cap[s], &fl->zf[s]));
   PetscFunctionReturn(0);
 }
@@ -141,10 +144,12 @@ typedef struct {
 } SweepOut;
 
 /* Pairs of particle i of set A with particles [b0, b1) of set B (j > i when both are the same cell).
+   Rates of i go to oA at i - awo, of j to oB at j - bwo: 0 for owned particles, the range start for
+   ghosts, whose outputs are the scratch of one run (fluid.h).
    Two passes per i: a branch-free distance filter that lists the neighbours, then the pair terms over
    that dense list; most candidates of a 27-cell stencil are out of range, and a mispredicted branch
    per candidate would cost more than the filter itself. */
-static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
+static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, PetscInt awo, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, PetscInt bwo, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
   const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU;
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict Pb = oB->P, *restrict irb = oB->ir, *restrict mb = B->m;
@@ -200,14 +205,15 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         ax += mj * l * du; ay += mj * l * dv; az += mj * l * dw;
         bx -= mi * l * du; by -= mi * l * dv; bz -= mi * l * dw;
       }
-      accb[3 * j] += bx; accb[3 * j + 1] += by; accb[3 * j + 2] += bz;
+      const PetscInt jw = j - bwo;
+      accb[3 * jw] += bx; accb[3 * jw + 1] += by; accb[3 * jw + 2] += bz;
       /* XSPH, eq. 7: the mean velocity of the fluid neighbours, weighted by W. Walls are left out:
          averaging with their zero velocity would act as a wall friction far stronger than the
          viscosity and hold the surge back near the floor. */
       if (XS && (fi & (kb[j] == 0))) {
         const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
         sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
-        xsb[3 * j] += mi * wgt * du; xsb[3 * j + 1] += mi * wgt * dv; xsb[3 * j + 2] += mi * wgt * dw;
+        xsb[3 * jw] += mi * wgt * du; xsb[3 * jw + 1] += mi * wgt * dv; xsb[3 * jw + 2] += mi * wgt * dw;
       }
       /* density diffusion between fluid particles */
       if (DD && (fi & (kb[j] == 0))) {
@@ -223,11 +229,12 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         drj -= C->dd2 * dab * F * mi * iri;
       }
       dr += dri;
-      drb[j] += drj;
+      drb[jw] += drj;
     }
-    oA->acc[3 * i] += ax; oA->acc[3 * i + 1] += ay; oA->acc[3 * i + 2] += az;
-    oA->drho[i] += dr;
-    if (XS) { oA->xsph[3 * i] += sx; oA->xsph[3 * i + 1] += sy; oA->xsph[3 * i + 2] += sz; }
+    const PetscInt iw = i - awo;
+    oA->acc[3 * iw] += ax; oA->acc[3 * iw + 1] += ay; oA->acc[3 * iw + 2] += az;
+    oA->drho[iw] += dr;
+    if (XS) { oA->xsph[3 * iw] += sx; oA->xsph[3 * iw + 1] += sy; oA->xsph[3 * iw + 2] += sz; }
   }
   *mumax = mu_max;
   *npairs += np;
@@ -249,7 +256,7 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
     const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA], af = a0 + nfl[cA];
     const PetscInt run0[5] = {cA + 1, cA + Nx - 1, cA + Nxy - Nx - 1, cA + Nxy - 1, cA + Nxy + Nx - 1};
     const PetscInt runlen[5] = {1, 3, 3, 3, 3};
-    if (!sA && af > a0) CellPair(C, KT, FL, &set[0], &out[0], a0, af, &set[0], &out[0], a0, a1, 1, jl, mk, mumax, &np);
+    if (!sA && af > a0) CellPair(C, KT, FL, &set[0], &out[0], a0, af, 0, &set[0], &out[0], a0, a1, 0, 1, jl, mk, mumax, &np);
     for (int r = 0; r < 5; r++) {
       for (int part = 0; part < 2; part++) {
         /* part 0: A's fluid against whole cells; part 1: A's boundary particles against fluid parts */
@@ -263,10 +270,10 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
           if (sA & sB) continue; /* ghost-ghost pairs belong to other ranks */
           const PetscInt s0 = g->start[c];
           if (sB == seg_set && s0 == b1) { b1 += n; continue; }
-          if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
+          if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, sA ? i0 : 0, &set[seg_set], &out[seg_set], b0, b1, seg_set ? b0 : 0, 0, jl, mk, mumax, &np);
           seg_set = sB; b0 = s0; b1 = s0 + n;
         }
-        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, &set[seg_set], &out[seg_set], b0, b1, 0, jl, mk, mumax, &np);
+        if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, sA ? i0 : 0, &set[seg_set], &out[seg_set], b0, b1, seg_set ? b0 : 0, 0, jl, mk, mumax, &np);
       }
     }
   }
@@ -305,14 +312,31 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_FluidPairs, 0, 0, 0, 0));
+  {
+    /* neighbour-list scratch and the ghosts' discarded rates: the longest run of 3 cells */
+    PetscInt maxc = 1;
+    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+    if (3 * maxc > fl->jlcap) {
+      PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
+      fl->jlcap = 3 * maxc + 64;
+      PetscCall(PetscMalloc3(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 7 * fl->jlcap, &fl->gscr));
+    }
+    PetscCall(PetscArrayzero(fl->gscr, 7 * fl->jlcap)); /* finite, whatever is added to it */
+  }
   for (int s = 0; s < 2; s++) {
     PetscCall(SphFluidReserve(fl, s, set[s].n));
-    out[s].acc  = fl->acc[s];
-    out[s].drho = fl->drho[s];
-    out[s].xsph = fl->xsph[s];
-    PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
-    PetscCall(PetscArrayzero(out[s].drho, set[s].n));
-    PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
+    if (s == 0) {
+      out[s].acc  = fl->acc[s];
+      out[s].drho = fl->drho[s];
+      out[s].xsph = fl->xsph[s];
+      PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
+      PetscCall(PetscArrayzero(out[s].drho, set[s].n));
+      PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
+    } else {
+      out[s].acc  = fl->gscr;
+      out[s].drho = fl->gscr + 3 * fl->jlcap;
+      out[s].xsph = fl->gscr + 4 * fl->jlcap;
+    }
     for (PetscInt i = 0; i < set[s].n; i++) {
       fl->ir[s][i] = 1.0 / set[s].rho[i];
       fl->P[s][i]  = set[s].p[i] * fl->ir[s][i] * fl->ir[s][i];
@@ -351,16 +375,6 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   if (track_mu) flags |= SWEEP_MU;
   fl->mumax  = 0;
   fl->npairs = 0;
-  {
-    /* neighbour-list scratch: the longest run of 3 cells */
-    PetscInt maxc = 1;
-    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
-    if (3 * maxc > fl->jlcap) {
-      PetscCall(PetscFree2(fl->jl, fl->mk));
-      fl->jlcap = 3 * maxc + 64;
-      PetscCall(PetscMalloc2(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk));
-    }
-  }
   /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
      Cells that are not active keep 0 (padding and empty cells are never active). */
   if (fl->wetcap < g->ncells) {

@@ -36,8 +36,11 @@ typedef struct {
   PetscBool        active; /* the scene holds water */
   PetscReal        dp, h, B, eta2, gmag;
   SphKernel        kernel;
-  /* rates, per set: acceleration (without gravity), density rate, XSPH velocity correction */
+  /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH
+     velocity correction. Set 1 (ghosts) has none: its owner computes them, and the ghosts' share of
+     a pair goes to a small scratch of one run of cells (gscr) that nobody reads. */
   PetscReal       *acc[2], *drho[2], *xsph[2];
+  PetscReal       *gscr;
   PetscReal       *P[2], *ir[2];  /* p / rho^2 and 1 / rho, per sweep */
   float           *xf[2], *yf[2], *zf[2]; /* single-precision coordinates for the distance filter */
   PetscInt         cap[2];
