@@ -229,6 +229,13 @@ PetscErrorCode SphSimRun(SphSim *sim)
     PetscCall(MPIU_Allreduce(&ng, &ngs, 1, MPIU_INT, MPI_SUM, sim->comm));
     PetscCall(PetscPrintf(sim->comm, "Domain: %" PetscInt_FMT " particles at the end, %" PetscInt_FMT " removed after leaving the domain, %" PetscInt_FMT " migrations, %" PetscInt_FMT " repartitions; %" PetscInt_FMT " ghosts (%.1f %% of the particles)\n", N, sim->dom.nremoved, sim->dom.nmigrations, sim->part.nrepartitions, ngs, 100.0 * ngs / PetscMax(N, 1)));
   }
+  if (sim->has_fluid && sim->size > 1) {
+    /* the sweep's own balance over the run: pairs swept per rank, max / mean */
+    PetscLogDouble p = sim->fluid.npairs_total, pmax, psum;
+    PetscCall(MPIU_Allreduce(&p, &pmax, 1, MPIU_PETSCLOGDOUBLE, MPI_MAX, sim->comm));
+    PetscCall(MPIU_Allreduce(&p, &psum, 1, MPIU_PETSCLOGDOUBLE, MPI_SUM, sim->comm));
+    PetscCall(PetscPrintf(sim->comm, "Load: pairs swept per rank, max/mean %.3f over the run (-partition_load %s)\n", psum > 0 ? pmax * sim->size / psum : 1.0, sim->part.measured ? "pairs" : "particles"));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -135,7 +135,30 @@ static PetscErrorCode DomainWork(SphDomain *dom, SphParticles *ps, const SphGrid
     if (count && dom->cell[i] >= 0) count[dom->cell[i]] += w;
     *total += w;
   }
+  if (dom->cellpairs)
+    for (PetscInt q = 0; q < dom->nocell; q++) {
+      const PetscInt c = dom->ocell[q], w = dom->cellpairs[c] / SPH_WORK_PAIRS;
+      if (count) count[c] += w;
+      *total += w;
+    }
   PetscCall(SphParticlesRestoreFields(ps, &f));
+  PetscFunctionReturn(0);
+}
+
+/* Load imbalance of the map in g for the work per cell of this rank's share (summed inside): what a
+   repartition reached. The measured part of the load is known only where it was measured, so this
+   is computed from the cells, not from the new owners' own counts. */
+static PetscErrorCode DomainProjectedImbalance(const SphGrid *g, const PetscInt work[], PetscReal *imbalance)
+{
+  PetscInt64 *loc, *tot, max = 0, sum = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc2(g->size, &loc, g->size, &tot));
+  for (PetscInt c = 0; c < g->ncells; c++) if (g->owner[c] >= 0) loc[g->owner[c]] += work[c];
+  PetscCallMPI(MPI_Allreduce(loc, tot, g->size, MPIU_INT64, MPI_SUM, PETSC_COMM_WORLD));
+  for (PetscMPIInt r = 0; r < g->size; r++) { max = PetscMax(max, tot[r]); sum += tot[r]; }
+  *imbalance = sum > 0 ? (PetscReal)max * g->size / (PetscReal)sum : 1.0;
+  PetscCall(PetscFree2(loc, tot));
   PetscFunctionReturn(0);
 }
 
@@ -148,6 +171,7 @@ static PetscErrorCode DomainRepartition(SphDomain *dom, SphParticles *ps, SphGri
   PetscCall(PetscCalloc1(g->ncells, &count));
   PetscCall(DomainWork(dom, ps, g, count, &total));
   PetscCall(DomainPartition(dom, g, part, halo, count));
+  PetscCall(DomainProjectedImbalance(g, count, &dom->imbalance_reached));
   PetscCall(PetscFree(count));
   for (PetscInt i = 0; i < n; i++) dom->work[i] = dom->cell[i] < 0 ? -1 : g->owner[dom->cell[i]];
   PetscFunctionReturn(0);
@@ -200,8 +224,6 @@ PetscErrorCode SphDomainUpdate(SphDomain *dom, SphParticles *ps, SphGrid *g, Sph
       nmove = 0;
       for (PetscInt i = 0; i < n; i++) if (dom->work[i] != g->rank) nmove++;
       PetscCall(DomainMigrate(dom, ps, g, nmove, 0));
-      PetscCall(DomainWork(dom, ps, g, NULL, &w));
-      PetscCall(SphPartitionImbalance(PETSC_COMM_WORLD, w, &dom->imbalance_reached));
     }
   }
   PetscCall(PetscLogEventEnd(SPH_Migrate, 0, 0, 0, 0));

@@ -85,7 +85,7 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     fl->cap[s] = 0;
   }
   PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
-  PetscCall(PetscFree(fl->nfl));
+  PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
 }
@@ -130,6 +130,7 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
+#define MU_OF(fl) ((fl) & SWEEP_MU)
 
 typedef struct {
   SphKernel k;
@@ -246,11 +247,12 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
    A's boundary particles with the fluid parts only (two boundary particles exchange nothing).
    Cells of a run whose ranges of one set follow each other are swept as one range. Ghost cells
    pair only with owned cells. */
-static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, int *mk, const PetscInt *nfl, PetscReal *mumax, PetscLogDouble *npairs)
+static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, const SphGrid *g, const SphPairSet set[2], const SweepOut out[2], const int KT, const int FL, PetscInt *jl, int *mk, const PetscInt *nfl, PetscInt *cellpairs, PetscReal *mumax, PetscLogDouble *npairs)
 {
   const PetscInt Nx = g->N[0], Nxy = g->N[0] * g->N[1];
   PetscInt       np = 0;
   for (PetscInt a = 0; a < g->nactive; a++) {
+    const PetscInt np0 = np;
     const PetscInt cA = g->active[a];
     const int      sA = a < g->nactive_owned ? 0 : 1;
     const PetscInt a0 = g->start[cA], a1 = a0 + g->count[cA], af = a0 + nfl[cA];
@@ -276,13 +278,14 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
         if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, sA ? i0 : 0, &set[seg_set], &out[seg_set], b0, b1, seg_set ? b0 : 0, 0, jl, mk, mumax, &np);
       }
     }
+    if (MU_OF(FL) && !sA) cellpairs[cA] = np - np0; /* once per step, at its first evaluation */
   }
   *npairs += (PetscLogDouble)np;
 }
 
-typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const PetscInt *, PetscReal *, PetscLogDouble *);
+typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const PetscInt *, PetscInt *, PetscReal *, PetscLogDouble *);
 #define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, nfl, mu, np); }
+  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscInt *cp, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, nfl, cp, mu, np); }
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
@@ -378,9 +381,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
      Cells that are not active keep 0 (padding and empty cells are never active). */
   if (fl->wetcap < g->ncells) {
-    PetscCall(PetscFree(fl->nfl));
+    PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
     fl->wetcap = g->ncells;
-    PetscCall(PetscCalloc1(fl->wetcap, &fl->nfl));
+    PetscCall(PetscCalloc2(fl->wetcap, &fl->nfl, fl->wetcap, &fl->cellpairs));
   }
   for (PetscInt a = 0; a < g->nactive; a++) {
     const PetscInt  c = g->active[a], s = a < g->nactive_owned ? 0 : 1;
@@ -389,7 +392,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     while (m < g->count[c] && k[m] == SPH_KIND_FLUID) m++;
     fl->nfl[c] = m;
   }
-  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, &fl->mumax, &fl->npairs);
+  /* the measured load: cells emptied or handed over since the last step must read 0 */
+  if (track_mu) PetscCall(PetscArrayzero(fl->cellpairs, g->ncells));
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
   for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));

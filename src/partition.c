@@ -25,7 +25,14 @@ PetscErrorCode SphPartitionSetFromOptions(SphPartition *part)
   part->imbalance_max  = 1.10;
   part->check_interval = 20;
   part->nrepartitions  = 0;
+  part->measured       = PETSC_TRUE;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Domain decomposition options", NULL);
+  {
+    const char *const loads[] = {"particles", "pairs"};
+    PetscInt          l       = 1;
+    PetscCall(PetscOptionsEList("-partition_load", "Load the partition balances: pairs (the pairs the sweep measured per cell, with the particles' model work; the particle model before the first sweep and without water) or particles (fluid 4, boundary 1)", "SphPartitionSetFromOptions", loads, 2, loads[l], &l, NULL));
+    part->measured = l == 1 ? PETSC_TRUE : PETSC_FALSE;
+  }
   PetscCall(PetscOptionsReal("-partition_imbalance", "Repartition when max/mean particle load exceeds this (> 1)", "SphPartitionSetFromOptions", part->imbalance_max, &part->imbalance_max, NULL));
   PetscCall(PetscOptionsInt("-partition_check_interval", "Steps between load imbalance checks (>= 1)", "SphPartitionSetFromOptions", part->check_interval, &part->check_interval, NULL));
   PetscOptionsEnd();

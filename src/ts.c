@@ -275,6 +275,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
   PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
   if (due) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
   while (ts->t < ts->max_time * (1 - 1e-12) && ts->step < ts->max_steps) {
+    sim->dom.cellpairs = sim->has_fluid && sim->part.measured ? sim->fluid.cellpairs : NULL; /* NULL before the first sweep */
     PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
     PetscCall(SphParticlesGetFields(&sim->ps, &f));
     /* first evaluation, at t_n: also sets this step's dt */

@@ -19,12 +19,19 @@ typedef struct {
   PetscBool decomposed;
   PetscReal imbalance;     /* at the last check */
   PetscReal imbalance_reached; /* just after the last repartition (0 before any) */
+  const PetscInt *cellpairs;   /* [ncells] measured pairs per owned cell (SphFluid), or NULL: the load
+                                  model of particles alone */
 } SphDomain;
 
 /* Relative cost of a particle in the pair sweep, the load that the partition balances: a fluid
    particle pairs with every neighbour, a boundary particle with its fluid neighbours only. */
 #define SPH_WORK_FLUID    4
 #define SPH_WORK_BOUNDARY 1
+/* Where the sweep measured its pairs (SphDomain.cellpairs), a cell's load is its particles' model
+   work plus its pairs / SPH_WORK_PAIRS: a fluid particle in the bulk has about 30 pairs in the half
+   stencil, 8 more units, so the measurement dominates (a dry wall costs 1, not a wet one's 1 + 4), and
+   10^8 particles still fit METIS' 32-bit weights. */
+#define SPH_WORK_PAIRS    4
 static inline PetscInt SphDomainWork(PetscInt kind)
 {
   return kind == SPH_KIND_FLUID ? SPH_WORK_FLUID : SPH_WORK_BOUNDARY;

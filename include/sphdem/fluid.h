@@ -47,6 +47,8 @@ typedef struct {
   PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */
   int             *mk;         /* filter mask scratch */
   PetscInt        *nfl;        /* [ncells] fluid particles of each cell, the first of its range (0 off the active cells) */
+  PetscInt        *cellpairs;  /* [ncells] pairs of the last step's first evaluation, by the owned cell that
+                                  swept them (0 elsewhere): the measured load the partition balances */
   PetscInt         wetcap;
   /* statistics of the last sweep (this rank) */
   PetscReal        mumax;  /* max |h v_ab . r_ab / (r^2 + eta^2)| for the acoustic limit */

@@ -9,6 +9,8 @@ typedef struct {
   PetscReal imbalance_max;  /* -partition_imbalance: repartition when max/mean load exceeds it (default 1.10) */
   PetscInt  check_interval; /* -partition_check_interval: steps between imbalance checks (default 20) */
   PetscInt  nrepartitions;  /* how many times the domain was repartitioned */
+  PetscBool measured;       /* -partition_load pairs (default): balance the pairs the sweep measured per
+                               cell with the particles; particles: the particle model alone */
 } SphPartition;
 
 PETSC_EXTERN PetscErrorCode SphPartitionSetFromOptions(SphPartition *);
