@@ -130,7 +130,6 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
-#define MU_OF(fl) ((fl) & SWEEP_MU)
 
 typedef struct {
   SphKernel k;
@@ -278,7 +277,7 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
         if (seg_set >= 0) CellPair(C, KT, FL, &set[sA], &out[sA], i0, i1, sA ? i0 : 0, &set[seg_set], &out[seg_set], b0, b1, seg_set ? b0 : 0, 0, jl, mk, mumax, &np);
       }
     }
-    if (MU_OF(FL) && !sA) cellpairs[cA] = np - np0; /* once per step, at its first evaluation */
+    if ((FL & SWEEP_MU) && !sA) cellpairs[cA] = np - np0; /* once per step, at its first evaluation */
   }
   *npairs += (PetscLogDouble)np;
 }
