@@ -6,19 +6,20 @@ plots.
     python3 job_scripts/accuracy_cost.py --ladder quick|default [--out OUTROOT] [--np 2]
     (normally through: bash job_scripts/accuracy_cost.sh [quick|default] [OUTROOT])
 
-Cases and their ladders (--cases picks some, in the order given; the runs go in that order):
+Cases and their ladders, in run order (the main case first, so the budget never skips it; --cases
+picks some, in the order given):
+  rising_block  examples/rising_block/rising_block_4mm.opts with -dp and -body0_position overridden,
+                dp 8, 6, 5, 4 mm, 1.5 s (default only); error: examples/rising_block/plot_rising_block.py
   sphere_drop   examples/sphere_drop/sphere_drop.opts, time step -ts_dt 4e-4 .. 2.5e-5 (both ladders);
                 error: examples/sphere_drop/plot_sphere_drop.py (contact time, largest overlap, apex,
                 RMS of z against the exact linear-spring bounce)
+  dam_break     examples/dam_break/dam_break.opts, dp a/8, a/10 for 0.15 s (quick), a/10, a/15,
+                a/20 for 0.25 s (default); error: examples/dam_break/plot_front.py against Martin &
+                Moyce (1952)
   hydrostatic   examples/hydrostatic_tank/hydrostatic_tank.opts, dp 20, 15, 10 mm for 0.3 s (quick),
                 20 .. 5 mm for 0.5 s (default), plus one option changed at a time at one dp (15 mm
                 quick, 10 mm default): -sph_kernel cubic, -sph_hfac 1.0/1.5, -sph_density_diffusion
                 none, -ts_cfl 0.1/0.4; error: examples/hydrostatic_tank/plot_pressure.py
-  dam_break     examples/dam_break/dam_break.opts, dp a/8, a/10 for 0.15 s (quick), a/10, a/15,
-                a/20 for 0.25 s (default); error: examples/dam_break/plot_front.py against Martin &
-                Moyce (1952)
-  rising_block  examples/rising_block/rising_block_4mm.opts with -dp and -body0_position overridden,
-                dp 8, 6, 5, 4 mm, 1.5 s (default only); error: examples/rising_block/plot_rising_block.py
 
 Budget: --budget-min (quick 10, default 120 minutes of wall clock for the whole study). Before each
 run its cost is estimated from the runs already made in its ladder (cost ~ dp^-k or dt^-k, k fitted
@@ -50,7 +51,9 @@ import numpy as np
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 SPHDEM = os.path.join(ROOT, "build", "sphdem")
 EX = os.path.join(ROOT, "examples")
-ALL_CASES = ("sphere_drop", "hydrostatic", "dam_break", "rising_block")
+# run order: the main case first, so that the budget never skips it; the hydrostatic tank, last, has its
+# finest level measured on its own in doc/validation.md
+ALL_CASES = ("rising_block", "sphere_drop", "dam_break", "hydrostatic")
 
 # the environment of job_scripts/env.sh (the shell entry sources it; this is for direct calls)
 ENV_DEFAULTS = {
