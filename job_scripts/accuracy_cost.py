@@ -30,7 +30,8 @@ X min". A run that outlives the budget is stopped ("timeout").
 Outputs: OUTROOT/results.csv and results.json (every point, measured or skipped), OUTROOT/runs/
 (sphdem output), OUTROOT/logs/ (sphdem logs), OUTROOT/metrics/ (the examples' PNGs, metrics files
 and printed output); --doc (doc/accuracy-cost.md) and --fig-dir (doc/figures/accuracy_cost_<case>.png).
---from-results regenerates the doc and the figures from OUTROOT/results.json without running.
+--from-results regenerates the doc and the figures from OUTROOT/results.json without running; --notes
+(default doc/accuracy-cost-notes.md, if it exists) is hand-written markdown appended to the doc.
 numpy and matplotlib (Agg) only; the examples' scripts need h5py.
 """
 import argparse
@@ -563,6 +564,11 @@ def run_study(a):
 # analysis: Pareto fronts, orders of convergence, guidance
 
 
+# a cost factor to halve an error above this is reported as "more than": the order is then too
+# small (or too scattered) for the factor itself to mean anything
+HALVE_CAP = 100.0
+
+
 def err_value(r, key, signed):
     v = r.get(key)
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -628,7 +634,11 @@ def guidance(case, results):
     if k is not None:
         s.append(f"Over this ladder the cost grows as {var}^-{k:.2f} (loop time, least squares over {len(ms)} points).")
     if p is not None and k is not None:
-        if p > 0.1:
+        if p > 0.1 and 2 ** (k / p) > HALVE_CAP:
+            s.append(f"The {label.split(' [')[0]} falls only weakly with {var} on this ladder (order {p:.2f}): halving it "
+                     f"by refinement alone would cost more than {HALVE_CAP:g} times the time, so it is not the resolution "
+                     f"that sets it here.")
+        elif p > 0.1:
             s.append(f"The {label.split(' [')[0]} falls as {var}^{p:.2f}: halving it costs about {2 ** (k / p):.1f} times "
                      f"the time ({var} divided by {2 ** (1 / p):.2f}).")
         else:
@@ -853,7 +863,7 @@ end only).""",
 }
 
 
-def write_doc(meta, results, doc, fig_dir, cases_shown, partial_note):
+def write_doc(meta, results, doc, fig_dir, cases_shown, partial_note, notes_md=None):
     lines = []
     mi = meta["machine"]
     lad = meta["ladder"]
@@ -899,7 +909,7 @@ def write_doc(meta, results, doc, fig_dir, cases_shown, partial_note):
                   "| --- | --- | --- | --- |"]
         for key, label, _ in METRICS[case]:
             p, n = conv[key]
-            halve = "" if (p is None or k is None or p <= 0.1) else f"{2 ** (k / p):.1f} x"
+            halve = "" if (p is None or k is None or p <= 0.1) else (f"> {HALVE_CAP:g} x" if 2 ** (k / p) > HALVE_CAP else f"{2 ** (k / p):.1f} x")
             if p is not None and p <= 0.1:
                 halve = "(error does not fall)"
             lines.append(f"| {label} | {'' if p is None else f'{p:+.2f}'} | {n} | {halve} |")
@@ -914,6 +924,10 @@ def write_doc(meta, results, doc, fig_dir, cases_shown, partial_note):
         g = guidance(case, results)
         if g:
             lines += ["Guidance (generated from the numbers above):", ""] + [f"- {t}" for t in g] + [""]
+    if notes_md and os.path.exists(notes_md):
+        # hand-written reading of the numbers: kept in its own file, so regenerating keeps it
+        with open(notes_md) as f:
+            lines += [f"<!-- from {os.path.relpath(notes_md, ROOT)}: edit that file, not this section -->", "", f.read().rstrip(), ""]
     os.makedirs(os.path.dirname(os.path.abspath(doc)), exist_ok=True)
     with open(doc, "w") as f:
         f.write("\n".join(lines))
@@ -952,6 +966,8 @@ def main():
     ap.add_argument("--doc", default=os.path.join(ROOT, "doc", "accuracy-cost.md"))
     ap.add_argument("--fig-dir", default=os.path.join(ROOT, "doc", "figures"))
     ap.add_argument("--from-results", action="store_true", help="only regenerate the doc and figures from OUTROOT/results.json")
+    ap.add_argument("--notes", default=os.path.join(ROOT, "doc", "accuracy-cost-notes.md"),
+                    help="hand-written markdown appended to the doc, if the file exists (default doc/accuracy-cost-notes.md)")
     a = ap.parse_args()
     if a.budget_min is None:
         a.budget_min = 10.0 if a.ladder == "quick" else 120.0
@@ -994,7 +1010,7 @@ def main():
             f"{v} ({'every case' if k == 'all' else k})" for k, v in meta["max_points"].items()) + ".")
     if any(meta.get("extra_args", {}).values()):
         notes.append("Runs with extra options (below): not the ladder's settings.")
-    write_doc(meta, results, a.doc, a.fig_dir, shown, " ".join(notes))
+    write_doc(meta, results, a.doc, a.fig_dir, shown, " ".join(notes), a.notes)
     return 0
 
 
