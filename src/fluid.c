@@ -36,6 +36,9 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-sph_xsph_eps", "XSPH coefficient epsilon (eq. 7) [-]; 0 turns it off", "SphFluidSetFromOptions", fl->eps, &fl->eps, NULL));
   PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
   PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
+  fl->pclip = PETSC_FALSE;
+  fl->pmin  = 0.0;
+  PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions", fl->pmin, &fl->pmin, &fl->pclip));
   PetscOptionsEnd();
   PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
   PetscCheck(fl->rho0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_rho0 must be positive [kg/m^3], got %g", (double)fl->rho0);
@@ -45,6 +48,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCheck(fl->alpha >= 0 && fl->alpha <= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_visc_alpha must be in [0, 2], got %g", (double)fl->alpha);
   PetscCheck(fl->eps >= 0 && fl->eps <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_xsph_eps must be in [0, 1], got %g", (double)fl->eps);
   PetscCheck(fl->delta >= 0 && fl->delta <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_delta must be in [0, 1], got %g", (double)fl->delta);
+  PetscCheck(!fl->pclip || fl->pmin <= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_pressure_min must be <= 0 [Pa] (a bound above 0 would push water at rest apart), got %g", (double)fl->pmin);
   PetscFunctionReturn(0);
 }
 
@@ -73,6 +77,7 @@ PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Fluid: WCSPH, %s kernel, h = %.4g m (hfac %.3g), rho0 = %g kg/m^3, c0 = %.4g m/s, gamma = %g, B = %.4g Pa\n", SphKernelTypes[fl->ktype], (double)fl->h, (double)fl->hfac, (double)fl->rho0, (double)fl->c0, (double)fl->gamma, (double)fl->B));
   PetscCall(PetscViewerASCIIPrintf(v, "  laminar nu = %g m^2/s, artificial viscosity alpha = %g, XSPH eps = %g, density diffusion %s (delta %g)\n", (double)fl->nu, (double)fl->alpha, (double)fl->eps, SphDiffusionTypes[fl->dd], (double)fl->delta));
+  if (fl->pclip) PetscCall(PetscViewerASCIIPrintf(v, "  pressure bounded below at %g Pa (-sph_pressure_min)\n", (double)fl->pmin));
   PetscFunctionReturn(0);
 }
 

@@ -31,6 +31,8 @@ typedef struct {
   PetscReal        eps;    /* -sph_xsph_eps */
   SphDiffusionType dd;     /* -sph_density_diffusion */
   PetscReal        delta;  /* -sph_delta */
+  PetscBool        pclip;  /* -sph_pressure_min given: the Tait pressure is bounded below */
+  PetscReal        pmin;   /* -sph_pressure_min [Pa], <= 0 */
   PetscReal        g[3];   /* gravity, from the scene */
   /* derived */
   PetscBool        active; /* the scene holds water */
@@ -68,15 +70,17 @@ PETSC_EXTERN PetscErrorCode SphFluidReserve(SphFluid *, PetscInt s, PetscInt n);
    track_mu: also find max |mu| for the acoustic time-step limit (needed once per step). */
 PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2], PetscBool track_mu);
 
-/* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication. */
+/* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication; with -sph_pressure_min
+   the tension below that bound is cut off. */
 static inline PetscReal SphFluidPressure(const SphFluid *fl, PetscReal rho)
 {
   const PetscReal r = rho / fl->rho0;
+  PetscReal       p;
   if (fl->gamma == 7.0) {
     const PetscReal r2 = r * r, r4 = r2 * r2;
-    return fl->B * (r4 * r2 * r - 1.0);
-  }
-  return fl->B * (PetscPowReal(r, fl->gamma) - 1.0);
+    p = fl->B * (r4 * r2 * r - 1.0);
+  } else p = fl->B * (PetscPowReal(r, fl->gamma) - 1.0);
+  return fl->pclip ? PetscMax(p, fl->pmin) : p;
 }
 /* Hydrostatic density at a given depth below the free surface (eq. 16: the inverse of eq. 6). */
 PETSC_EXTERN PetscReal SphFluidHydrostaticDensity(const SphFluid *, PetscReal depth);
