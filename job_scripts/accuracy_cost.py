@@ -569,6 +569,15 @@ def run_study(a):
 HALVE_CAP = 100.0
 
 
+def halving_cost(p, k):
+    """Cost factor to halve an error of order p in dp (or dt) when the cost grows as dp^-k; None when
+    the error does not fall (p <= 0.1), inf above HALVE_CAP (reported as "more than")."""
+    if p is None or k is None or p <= 0.1:
+        return None
+    f = 2 ** (k / p)
+    return math.inf if f > HALVE_CAP else f
+
+
 def err_value(r, key, signed):
     v = r.get(key)
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -634,12 +643,13 @@ def guidance(case, results):
     if k is not None:
         s.append(f"Over this ladder the cost grows as {var}^-{k:.2f} (loop time, least squares over {len(ms)} points).")
     if p is not None and k is not None:
-        if p > 0.1 and 2 ** (k / p) > HALVE_CAP:
+        f = halving_cost(p, k)
+        if f == math.inf:
             s.append(f"The {label.split(' [')[0]} falls only weakly with {var} on this ladder (order {p:.2f}): halving it "
                      f"by refinement alone would cost more than {HALVE_CAP:g} times the time, so it is not the resolution "
                      f"that sets it here.")
-        elif p > 0.1:
-            s.append(f"The {label.split(' [')[0]} falls as {var}^{p:.2f}: halving it costs about {2 ** (k / p):.1f} times "
+        elif f is not None:
+            s.append(f"The {label.split(' [')[0]} falls as {var}^{p:.2f}: halving it costs about {f:.1f} times "
                      f"the time ({var} divided by {2 ** (1 / p):.2f}).")
         else:
             s.append(f"The {label.split(' [')[0]} does not fall with {var} on this ladder (order {p:+.2f}): it is not "
@@ -909,9 +919,13 @@ def write_doc(meta, results, doc, fig_dir, cases_shown, partial_note, notes_md=N
                   "| --- | --- | --- | --- |"]
         for key, label, _ in METRICS[case]:
             p, n = conv[key]
-            halve = "" if (p is None or k is None or p <= 0.1) else (f"> {HALVE_CAP:g} x" if 2 ** (k / p) > HALVE_CAP else f"{2 ** (k / p):.1f} x")
+            f = halving_cost(p, k)
             if p is not None and p <= 0.1:
                 halve = "(error does not fall)"
+            elif f is None:
+                halve = ""
+            else:
+                halve = f"> {HALVE_CAP:g} x" if f == math.inf else f"{f:.1f} x"
             lines.append(f"| {label} | {'' if p is None else f'{p:+.2f}'} | {n} | {halve} |")
         lines += [""]
         if case == "rising_block":

@@ -21,6 +21,8 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->eps       = 0.5;
   fl->dd        = SPH_DIFFUSION_NONE;
   fl->delta     = 0.1;
+  fl->pclip     = PETSC_FALSE; /* the paper's EOS: no bound */
+  fl->pmin      = 0.0;
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
   PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
@@ -36,8 +38,6 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-sph_xsph_eps", "XSPH coefficient epsilon (eq. 7) [-]; 0 turns it off", "SphFluidSetFromOptions", fl->eps, &fl->eps, NULL));
   PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
   PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
-  fl->pclip = PETSC_FALSE;
-  fl->pmin  = 0.0;
   PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions", fl->pmin, &fl->pmin, &fl->pclip));
   PetscOptionsEnd();
   PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
