@@ -50,7 +50,7 @@ import time
 import numpy as np
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-SPHDEM = os.path.join(ROOT, "build", "sphdem")
+SPHDEM = os.environ.get("SPHDEM", os.path.join(ROOT, "build", "sphdem"))  # another build: SPHDEM=path
 EX = os.path.join(ROOT, "examples")
 # run order: the main case first, so that the budget never skips it; the hydrostatic tank, last, has its
 # finest level measured on its own in doc/validation.md

@@ -67,6 +67,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_delta", water, "water (-fluid_boxes)"},
     {"-sph_c0", water, "water (-fluid_boxes)"},
     {"-sph_pressure_min", water, "water (-fluid_boxes)"},
+    {"-sph_boundary_tension", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
     {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},

@@ -1,4 +1,5 @@
 #include <sphdem/boundary.h>
+#include <sphdem/options.h>
 #include <sphdem/log.h>
 
 const char *const SphBoundaryRules[] = {"dynamic", "extrapolated", "SphBoundaryRule", "SPH_BOUNDARY_", NULL};
@@ -14,6 +15,7 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
   PetscCall(PetscOptionsEnum("-sph_boundary_bodies", "Pressure of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->bodies, (PetscEnum *)&b->bodies, NULL));
+  PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscOptionsEnd();

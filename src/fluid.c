@@ -1,4 +1,5 @@
 #include <sphdem/fluid.h>
+#include <sphdem/options.h>
 #include <sphdem/log.h>
 #include <sphdem/particles.h>
 
@@ -23,6 +24,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->delta     = 0.1;
   fl->pclip     = PETSC_FALSE; /* the paper's EOS: no bound */
   fl->pmin      = 0.0;
+  fl->btension  = PETSC_TRUE; /* the paper: one pressure term for every pair */
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
   PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
@@ -39,6 +41,8 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
   PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
   PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions", fl->pmin, &fl->pmin, &fl->pclip));
+  PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_tension"));
+  PetscCall(PetscOptionsBool("-sph_boundary_tension", "Let water in tension (p < 0) pull on the particles of walls and bodies (paper: yes; false: a water-boundary pair takes only the positive parts of the two pressures, so splashes and films are not drawn into or held on a boundary)", "SphFluidSetFromOptions", fl->btension, &fl->btension, NULL));
   PetscOptionsEnd();
   PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
   PetscCheck(fl->rho0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_rho0 must be positive [kg/m^3], got %g", (double)fl->rho0);
@@ -78,6 +82,7 @@ PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
   PetscCall(PetscViewerASCIIPrintf(v, "Fluid: WCSPH, %s kernel, h = %.4g m (hfac %.3g), rho0 = %g kg/m^3, c0 = %.4g m/s, gamma = %g, B = %.4g Pa\n", SphKernelTypes[fl->ktype], (double)fl->h, (double)fl->hfac, (double)fl->rho0, (double)fl->c0, (double)fl->gamma, (double)fl->B));
   PetscCall(PetscViewerASCIIPrintf(v, "  laminar nu = %g m^2/s, artificial viscosity alpha = %g, XSPH eps = %g, density diffusion %s (delta %g)\n", (double)fl->nu, (double)fl->alpha, (double)fl->eps, SphDiffusionTypes[fl->dd], (double)fl->delta));
   if (fl->pclip) PetscCall(PetscViewerASCIIPrintf(v, "  pressure bounded below at %g Pa (-sph_pressure_min)\n", (double)fl->pmin));
+  if (!fl->btension) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs without tension (-sph_boundary_tension false)\n"));
   PetscFunctionReturn(0);
 }
 
@@ -139,6 +144,7 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 typedef struct {
   SphKernel k;
   PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1;
+  PetscReal pbmin; /* lower bound of p / rho^2 in water-boundary pairs: 0, or -inf with tension */
   float     support2f;
 } SweepConst;
 
@@ -198,8 +204,10 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
-      /* pressure, eq. 5, and Monaghan's artificial viscosity */
-      PetscReal pij = Pi + Pb[j];
+      /* pressure, eq. 5, and Monaghan's artificial viscosity. A water-boundary pair bounds both
+         terms below by C->pbmin (a value, so no branch on the option; the select compiles to a blend) */
+      const PetscReal Pj = Pb[j];
+      PetscReal pij = (fi & (kb[j] == 0)) ? Pi + Pj : PetscMax(Pi, C->pbmin) + PetscMax(Pj, C->pbmin);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
@@ -375,6 +383,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.rho0     = fl->rho0;
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
   C.hc1 = 1.0 / fl->gamma;
+  C.pbmin = fl->btension ? PETSC_MIN_REAL : 0.0;
   if (fl->alpha > 0) flags |= SWEEP_AV;
   if (fl->nu > 0) flags |= SWEEP_LAM;
   if (fl->eps > 0) flags |= SWEEP_XSPH;

@@ -3,6 +3,7 @@
    failure is reported on every rank instead of leaving the others waiting in the next collective. */
 #define _POSIX_C_SOURCE 200809L /* mkdir, stat under -std=c11 */
 #include <sphdem/io.h>
+#include <sphdem/options.h>
 #include <sphdem/log.h>
 #include <sphdem/h5util.h>
 #include <errno.h>
@@ -66,6 +67,7 @@ PetscErrorCode SphIOSetFromOptions(SphIO io)
   PetscOptionsBegin(io->comm, NULL, "Output options", NULL);
   PetscCall(PetscOptionsString("-out_dir", "Output directory, created if missing (default output)", "SphIOSetFromOptions", io->dir, io->dir, sizeof(io->dir), NULL));
   PetscCall(PetscOptionsReal("-out_interval", "Simulated time between particle outputs [s] (default 0.01; 0: the first and the last state only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
+  PetscCall(SphOptionsCheckBool(io->comm, "-out_none"));
   PetscCall(PetscOptionsBool("-out_none", "Write no output at all: no directory, HDF5, XDMF or CSV (default false)", "SphIOSetFromOptions", io->none, &io->none, NULL));
   PetscOptionsEnd();
   PetscCheck(io->interval >= 0, io->comm, PETSC_ERR_ARG_OUTOFRANGE, "-out_interval must be >= 0 (got %g)", (double)io->interval);

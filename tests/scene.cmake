@@ -111,6 +111,8 @@ sphdem_scene_bad(fluid_boxes_count "-fluid_boxes expects 6 numbers per box.*got 
 sphdem_scene_bad(fluid_boxes_order "-fluid_boxes: box 0 has lower corner.*direction x" ${tiny} -fluid_boxes 0,0,0,-1,1,1)
 sphdem_scene_bad(tank_size_count "-tank_size expects 3 numbers.*got 2" ${tiny} -tank_size 1,1)
 sphdem_scene_bad(kernel_unknown "Unknown option foo for -sph_kernel" ${tiny} -sph_kernel foo)
+sphdem_scene_bad(bool_value "-sph_boundary_tension expects true or false.*got .maybe." ${tiny} -sph_boundary_tension maybe)
+sphdem_scene_bad(bool_value_out_none "-out_none expects true or false.*got .2." ${tiny} -out_none 2)
 sphdem_scene_bad(cfl_range "-ts_cfl must be in" ${tiny} -ts_cfl 2)
 sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
 sphdem_scene_bad(pressure_min_range "-sph_pressure_min must be <= 0" ${tiny} -sph_pressure_min 5)

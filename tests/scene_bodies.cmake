@@ -100,6 +100,7 @@ sphdem_scene_bad(body_outside_tank "Body 0 .*-body0_position.* reaches .* into t
 sphdem_scene_bad(boundary_rule "Unknown option foo for -sph_boundary_bodies" ${tiny} -sph_boundary_bodies foo)
 # An effect's option in a scene that has nothing for it to act on (issue 4): an error naming it.
 sphdem_scene_bad(effect_no_water "Option -sph_nu was given, but this scene has nothing for it to act on: it needs water" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_nu 1e-6)
+sphdem_scene_bad(effect_no_boundary "Option -sph_boundary_tension was given, but this scene has nothing for it to act on: it needs water and a tank, obstacles or bodies" -options_file ${SPHDEM_SCENES}/stability_empty_rank.opts -out_none -ts_max_steps 1 -sph_boundary_tension false)
 sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)

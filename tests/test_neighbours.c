@@ -3,19 +3,21 @@
 
    A few thousand particles at deterministic pseudo-random positions in a box (the same set on every
    rank count: every rank generates all of them and keeps id % size == rank), about 15 % fixed and
-   3 % moving boundary particles, unit-ish masses and densities, velocity v = x and a constant
-   pressure p. The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
+   3 % moving boundary particles, unit-ish masses and densities, velocity v = x and a pressure p of
+   either sign (so that -sph_boundary_tension false, which bounds p/rho^2 below by 0 in pairs of a
+   fluid and a boundary particle, has pairs to act on). The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
    SphHaloUpdate, SphFluidComputeRates on {owned, ghosts}, with the laminar viscosity, artificial
    viscosity, XSPH and density diffusion all off, so that
      drho_i = sum_j m_j (x_i - x_j).(v_i - v_j) F(r_ij),
-     acc_i  = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) (x_i - x_j) F(r_ij),
+     acc_i  = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) (x_i - x_j) F(r_ij)
+   (with -sph_boundary_tension false: each p/rho^2 of a fluid-boundary pair taken as max(., 0)),
    summed over every j within 2h except when neither i nor j is fluid. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
    particles; they must agree within 1e-10 of the largest value. The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
-   Options: -n (particles, default 3000), -sph_kernel (as the solver). */
+   Options: -n (particles, default 3000), -sph_kernel and -sph_boundary_tension (as the solver). */
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
@@ -39,8 +41,8 @@ int main(int argc, char **argv)
   TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
   PetscInt        N = 3000;
-  PetscReal       loc[5] = {0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
-  PetscLogDouble  pl[3], pg[3];
+  PetscReal       loc[6] = {0, 0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
+  PetscLogDouble  pl[4], pg[4];
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, "Pair sweep against brute force on 1-3 ranks"));
   PetscCall(SphLogRegister());
@@ -64,7 +66,7 @@ int main(int argc, char **argv)
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = f.x[3 * k + d];
     f.rho[k]    = 1.0 + 0.2 * TestUniform(i, 4);
     f.rhopre[k] = f.rho[k];
-    f.p[k]      = pconst;
+    f.p[k]      = pconst * (2.0 * TestUniform(i, 6) - 0.8); /* 40 % in tension */
     f.m[k]      = 1.0 + 0.1 * TestUniform(i, 5);
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
@@ -94,7 +96,10 @@ int main(int argc, char **argv)
         if (G.kind[a] != SPH_KIND_FLUID && G.kind[b] != SPH_KIND_FLUID) continue;
         const PetscReal F = SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
         const PetscReal vdr = (G.v[3 * a] - G.v[3 * b]) * dx + (G.v[3 * a + 1] - G.v[3 * b + 1]) * dy + (G.v[3 * a + 2] - G.v[3 * b + 2]) * dz;
-        const PetscReal pij = Pa + G.p[b] / (G.rho[b] * G.rho[b]);
+        const PetscReal Pb = G.p[b] / (G.rho[b] * G.rho[b]);
+        const PetscBool mixed = (PetscBool)(G.kind[a] != SPH_KIND_FLUID || G.kind[b] != SPH_KIND_FLUID);
+        const PetscReal pij = (mixed && !fl.btension) ? PetscMax(Pa, 0.0) + PetscMax(Pb, 0.0) : Pa + Pb;
+        if (mixed && (Pa < 0 || Pb < 0)) loc[5] += 1; /* pairs where the option matters */
         dr[i] += G.m[b] * vdr * F;
         ac[3 * i] -= G.m[b] * pij * dx * F;
         ac[3 * i + 1] -= G.m[b] * pij * dy * F;
@@ -128,14 +133,16 @@ int main(int argc, char **argv)
   pl[0] = fl.npairs;
   pl[1] = loc[0];
   pl[2] = (PetscLogDouble)halo.ng;
-  PetscCall(MPIU_Allreduce(pl, pg, 3, MPIU_PETSCLOGDOUBLE, MPI_SUM, comm));
+  pl[3] = loc[5];
+  PetscCall(MPIU_Allreduce(pl, pg, 4, MPIU_PETSCLOGDOUBLE, MPI_SUM, comm));
   PetscCall(MPIU_Allreduce(loc + 1, glob + 1, 2, MPIU_REAL, MPIU_MAX, comm));
   PetscCall(MPIU_Allreduce(&fl.mumax, &mumax_glob, 1, MPIU_REAL, MPIU_MAX, comm));
   PetscCall(MPIU_Allreduce(&mumax_bf, &mumax_bf_glob, 1, MPIU_REAL, MPIU_MAX, comm));
   PetscCheck(pg[0] == pg[1], comm, PETSC_ERR_PLIB, "Pair count: the sweeps found %.0f pairs over all ranks, brute force %.0f (same-rank pairs once, cross-rank pairs twice)", pg[0], pg[1]);
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
-  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force, %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)mumax_glob));
+  PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: -sph_boundary_tension is not tested", pg[3], pg[1]);
+  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));

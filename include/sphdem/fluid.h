@@ -33,6 +33,7 @@ typedef struct {
   PetscReal        delta;  /* -sph_delta */
   PetscBool        pclip;  /* -sph_pressure_min given: the Tait pressure is bounded below */
   PetscReal        pmin;   /* -sph_pressure_min [Pa], <= 0 */
+  PetscBool        btension; /* -sph_boundary_tension: water in tension pulls on wall and body particles */
   PetscReal        g[3];   /* gravity, from the scene */
   /* derived */
   PetscBool        active; /* the scene holds water */
