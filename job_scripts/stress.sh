@@ -2,7 +2,7 @@
 # Hard cases stay numerically stable (issue 4 part 3), full size: the scenes of tests/stability.cmake
 # (tests/scenes/stability_*.opts) at dp = 5 mm and run longer, each run timed and checked by
 # tests/check_stability.py (tests/check_ranks.py, tests/check_bodies.py agree for the rank cases);
-# writes OUTROOT/<case>/{run.log,check.log} and doc/stability.md (a table of every check: case, what
+# writes OUTROOT/<case>/{run.log,check.log} and doc/stability-full.md (quick: doc/stability.md; a table of every check: case, what
 # is checked, measured value, allowed range, pass/fail, wall time, and the exact commands).
 #   full:  the full-size suite, estimated at 20-25 minutes on 2 quiet cores (default)
 #   quick: the ctest sizes (dp = 10 mm, the scene files as they are), to try the script
@@ -22,7 +22,7 @@ if [ $# -gt 0 ] && [[ " $ALL " != *" $1 "* ]]; then OUTROOT=$1; shift; fi
 CASES=("$@")
 [ ${#CASES[@]} -gt 0 ] || read -r -a CASES <<< "$ALL"
 NP=${NP:-2}
-SPHDEM=build/sphdem
+SPHDEM=${SPHDEM:-build/sphdem} # another build: SPHDEM=path
 SC=tests/scenes
 CHK="python3 tests/check_stability.py"
 mkdir -p "$OUTROOT"
@@ -122,5 +122,11 @@ for c in "${CASES[@]}"; do
   esac
 done
 
-python3 job_scripts/stress_report.py "$OUTROOT" --size "$SIZE" --cases "${CASES[@]}" --out doc/stability.md
+# the report covers every case run into OUTROOT so far (in the suite's order), so a suite run in
+# pieces into one OUTROOT gets one report; full size goes to its own page
+REPORT=()
+for c in $ALL; do [ -f "$OUTROOT/$c/check.log" ] && REPORT+=("$c"); done
+DOC=doc/stability.md NOTES=doc/stability-notes.md
+[ "$SIZE" = full ] && DOC=doc/stability-full.md NOTES=doc/stability-full-notes.md
+python3 job_scripts/stress_report.py "$OUTROOT" --size "$SIZE" --cases "${REPORT[@]}" --out $DOC --notes $NOTES
 ! grep -qv ' 0$' "$RESULTS"

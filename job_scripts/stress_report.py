@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes doc/stability.md from a run of job_scripts/stress.sh: for every case its checks (the
+"""Writes doc/stability.md (quick) or doc/stability-full.md (full) from a run of job_scripts/stress.sh: for every case its checks (the
 `ok`/`FAIL name = value (allowed [lo, hi])` lines of tests/check_stability.py and check_bodies.py,
 the summary line of check_ranks.py), the wall time of its runs and the exact commands.
 Usage: stress_report.py OUTROOT --size full|quick --cases CASE ... --out doc/stability.md"""
@@ -54,6 +54,8 @@ def main():
     p.add_argument("--size", default="full")
     p.add_argument("--cases", nargs="+", required=True)
     p.add_argument("--out", default="doc/stability.md")
+    p.add_argument("--notes", help="hand-written markdown put after the header, if the file exists "
+                   "(stress.sh: doc/stability-notes.md, doc/stability-full-notes.md), so a rewrite keeps it")
     a = p.parse_args()
     out = []
     total_wall = 0.0
@@ -84,11 +86,13 @@ def main():
                + "). "
                + ("Full size: dp = 5 mm and longer runs than the ctest versions. " if a.size == "full" else
                   "Quick: the ctest sizes (tests/stability.cmake, label `stability`: `ctest -R stability`), "
-                  "not the full-size suite (`bash job_scripts/stress.sh`, which writes this file over). ")
+                  "not the full-size suite (`bash job_scripts/stress.sh`, which writes doc/stability-full.md). ")
                + "The scenes are `tests/scenes/stability_*.opts` (their comments say what each is and why its numbers); "
                "the checks are `tests/check_stability.py` (its docstrings give the physics of every tolerance), "
                "`tests/check_ranks.py` and `tests/check_bodies.py agree`. A check's row is its printed line; "
                "the wall time is that of the sphdem runs of the case.\n")
+    if a.notes and os.path.isfile(a.notes):
+        out.append(open(a.notes).read().rstrip() + "\n")
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     out.append(f"Total wall time of the runs: {total_wall:.0f} s; load average when this was written: {load} "
                "(other jobs sharing the cores stretch the wall times).\n")

@@ -15,7 +15,7 @@
 #   scene_stability_splash_out      water falling out of the domain: removed, counted, run goes on
 #   scene_stability_empty_rank      3 ranks, one of them owning nothing: runs, matches 1 rank
 #   scene_stability_body_all_ranks  a body on every rank of 2 and 3: runs, matches 1 rank
-# The full-size versions: job_scripts/stress.sh (doc/stability.md).
+# The full-size versions: job_scripts/stress.sh (doc/stability-full.md).
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts)
 add_test(NAME stability_guard COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py
          "--expect=failed the guard at step 1, t = 0.00025 s; first: particle [0-9]+, density .* outside rho0" --
