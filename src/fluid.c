@@ -205,7 +205,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
       /* pressure, eq. 5, and Monaghan's artificial viscosity. A water-boundary pair bounds both
-         terms below by C->pbmin (a value, so no branch on the option; the select compiles to a blend) */
+         terms below by C->pbmin: -sph_boundary_tension is a value here, not a branch */
       const PetscReal Pj = Pb[j];
       PetscReal pij = (fi & (kb[j] == 0)) ? Pi + Pj : PetscMax(Pi, C->pbmin) + PetscMax(Pj, C->pbmin);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
