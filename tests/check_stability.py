@@ -265,8 +265,13 @@ def stack(d, a):
     """Boxes stacked on the floor in water: over the last half of the run each centre stays within
     a.creep dp of where it was at the half (no creep), and the largest speed of each box in the last
     quarter is not above that in the second quarter (no growing jitter), or below a.jitter m/s
-    (1 mm/s: 0.05 dp in a 0.5 s half, half the creep allowed); the top box ends where it was stacked
-    (a.top) within [-0.25, 0.1] dp."""
+    (1 mm/s: 0.05 dp in a 0.5 s half, half the creep allowed). The stack stands on its springs: the
+    top box's drop from where it was stacked (a.top) is the sum of the contacts' compressions F/kn
+    within a.creep dp, F the load on each contact from the boxes above it, sum of (m g - fluid force
+    z), mean over the last quarter (a.box_mass, a.box_kn: every box's; the harmonic mean of two equal kn is
+    kn, and the floor uses the body's own). The fluid force, not the buoyancy rho0 V g, is the load:
+    water does not get between flush faces, so the upper boxes are pressed down by the water above
+    them (measured: the top box's fluid force is downward)."""
     Bs = cb.read(d)
     T = None
     print(f"stack: {len(Bs)} bodies")
@@ -285,9 +290,22 @@ def stack(d, a):
         check(f"body {k}: largest move over the last half [dp]", creep / a.dp, 0, a.creep)
         check(f"body {k}: largest speed, last quarter / second quarter (or below {a.jitter:g} m/s: 0)",
               0.0 if q4 <= a.jitter else q4 / max(q2, 1e-300), 0, 1.0)
-    # the stack still stands: the top box's centre where it was stacked, less the static overlaps
-    # (0.06 dp in the ctest scene), not toppled (that would take it down by a box height, 3 dp)
-    check("the stack stands: highest centre at the end - as stacked [dp]", (max(body_arrays(Bs[k])[1][-1, 2] for k in Bs) - a.top) / a.dp, -0.25, 0.1)
+    # the stack stands: the top box down by its springs' compression under the loads (a toppled box
+    # would be down by a box height)
+    zq, fq = {}, {}
+    for k in Bs:
+        t, X, _, _ = body_arrays(Bs[k])
+        q = t >= 0.75 * t[-1]
+        zq[k], fq[k] = X[q, 2].mean(), cb.col(Bs[k], "fz")[q].mean()
+    load, comp = 0.0, 0.0
+    for k in sorted(Bs, key=lambda k: -zq[k]):  # from the top down
+        load += a.box_mass * G - fq[k]
+        comp += load / a.box_kn
+    top = max(zq, key=lambda k: zq[k])
+    drop = a.top - zq[top]
+    print(f"  top box down {drop * 1e3:.4f} mm from where it was stacked; contacts' compression under "
+          f"the loads {comp * 1e3:.4f} mm (floor load {load:.4f} N, kn {a.box_kn:g} N/m)")
+    check("the stack stands: top box's drop - the contacts' compression under the loads [dp]", (drop - comp) / a.dp, -a.creep, a.creep)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -493,6 +511,8 @@ def main():
     p.add_argument("--creep", type=float, default=0.1, help="stack: largest move over the last half [dp]")
     p.add_argument("--jitter", type=float, default=1e-3, help="stack: speed below which jitter is not counted [m/s]")
     p.add_argument("--top", type=float, help="stack: the top box's centre height as stacked [m]")
+    p.add_argument("--box-kn", type=float, default=5e3, help="stack: every box's contact stiffness [N/m] (the scene's)")
+    p.add_argument("--box-mass", type=float, default=0.096, help="stack: every box's mass [kg] (the scene's: 2000 kg/m^3, 40 x 40 x 30 mm)")
     # bodies_in_flow
     p.add_argument("--opts", help="bodies_in_flow: the scene's options file (the bodies' shapes)")
     # empty_rank, body_all_ranks

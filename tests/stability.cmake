@@ -84,8 +84,8 @@ sphdem_stability_check(light_solid_check scene_stability_light_solid ${stab} lig
                        --size 0.05,0.05,0.03 --mass 0.0075 --tank-area 0.0064 --body-area 0.0025 --height 0.03 --hi 0.08,0.08,0.12 --tol 0.25 --dp 0.01)
 
 # Three boxes stacked flush in water, 1 s: each centre within 0.1 dp over the last half, the largest
-# speed of the last quarter not above the second quarter's or below 1 mm/s; the top box still where
-# it was stacked (within -0.25 and +0.1 dp).
+# speed of the last quarter not above the second quarter's or below 1 mm/s; the top box down from
+# where it was stacked by its contacts' spring compression under the loads (within 0.1 dp).
 sphdem_scene_clean(stability_stack)
 sphdem_stability(stack 2 900)
 sphdem_stability_check(stack_check scene_stability_stack ${stab} stack ${sd}/scene_stability_stack/np2 --top 0.075 --dp 0.01)
