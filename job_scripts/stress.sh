@@ -4,7 +4,7 @@
 # tests/check_stability.py (tests/check_ranks.py, tests/check_bodies.py agree for the rank cases);
 # writes OUTROOT/<case>/{run.log,check.log} and doc/stability-full.md (quick: doc/stability.md; a table of every check: case, what
 # is checked, measured value, allowed range, pass/fail, wall time, and the exact commands).
-#   full:  the full-size suite, estimated at 20-25 minutes on 2 quiet cores (default)
+#   full:  the full-size suite, about an hour on 2 cores (84 min measured, with other jobs sharing them)
 #   quick: the ctest sizes (dp = 10 mm, the scene files as they are), to try the script
 # Usage: bash job_scripts/stress.sh [full|quick] [OUTROOT] [case ...]
 #        NP=2 (ranks of the single-run cases); cases: tank_rest dam_break dense_solid light_solid
