@@ -140,11 +140,11 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
+#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension */
 
 typedef struct {
   SphKernel k;
   PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1;
-  PetscReal pbmin; /* lower bound of p / rho^2 in water-boundary pairs: 0, or -inf with tension */
   float     support2f;
 } SweepConst;
 
@@ -162,7 +162,7 @@ typedef struct {
    per candidate would cost more than the filter itself. */
 static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, PetscInt awo, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, PetscInt bwo, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
-  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU;
+  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU, NBT = FL & SWEEP_NBT;
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict Pb = oB->P, *restrict irb = oB->ir, *restrict mb = B->m;
   const PetscInt *restrict kb = B->kind;
   PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
@@ -204,10 +204,11 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
-      /* pressure, eq. 5, and Monaghan's artificial viscosity. A water-boundary pair bounds both
-         terms below by C->pbmin: -sph_boundary_tension is a value here, not a branch */
-      const PetscReal Pj = Pb[j];
-      PetscReal pij = (fi & (kb[j] == 0)) ? Pi + Pj : PetscMax(Pi, C->pbmin) + PetscMax(Pj, C->pbmin);
+      /* pressure, eq. 5, and Monaghan's artificial viscosity; without boundary tension a
+         water-boundary pair takes max(p/rho^2, 0) of each side (compiled in only then: the test
+         costs 10 % of the sweep on T1) */
+      PetscReal pij = Pi + Pb[j];
+      if (NBT && !(fi & (kb[j] == 0))) pij = PetscMax(Pi, 0.0) + PetscMax(Pb[j], 0.0);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
@@ -305,8 +306,17 @@ typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2]
   SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37) SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) \
   SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) \
   SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55)
+#define SPH_SWEEP_KT_NBT(KT) \
+  SPH_SWEEP(KT, 64) SPH_SWEEP(KT, 65) SPH_SWEEP(KT, 66) SPH_SWEEP(KT, 67) SPH_SWEEP(KT, 68) SPH_SWEEP(KT, 69) SPH_SWEEP(KT, 70) SPH_SWEEP(KT, 71) \
+  SPH_SWEEP(KT, 72) SPH_SWEEP(KT, 73) SPH_SWEEP(KT, 74) SPH_SWEEP(KT, 75) SPH_SWEEP(KT, 76) SPH_SWEEP(KT, 77) SPH_SWEEP(KT, 78) SPH_SWEEP(KT, 79) \
+  SPH_SWEEP(KT, 80) SPH_SWEEP(KT, 81) SPH_SWEEP(KT, 82) SPH_SWEEP(KT, 83) SPH_SWEEP(KT, 84) SPH_SWEEP(KT, 85) SPH_SWEEP(KT, 86) SPH_SWEEP(KT, 87) \
+  SPH_SWEEP(KT, 96) SPH_SWEEP(KT, 97) SPH_SWEEP(KT, 98) SPH_SWEEP(KT, 99) SPH_SWEEP(KT, 100) SPH_SWEEP(KT, 101) SPH_SWEEP(KT, 102) SPH_SWEEP(KT, 103) \
+  SPH_SWEEP(KT, 104) SPH_SWEEP(KT, 105) SPH_SWEEP(KT, 106) SPH_SWEEP(KT, 107) SPH_SWEEP(KT, 108) SPH_SWEEP(KT, 109) SPH_SWEEP(KT, 110) SPH_SWEEP(KT, 111) \
+  SPH_SWEEP(KT, 112) SPH_SWEEP(KT, 113) SPH_SWEEP(KT, 114) SPH_SWEEP(KT, 115) SPH_SWEEP(KT, 116) SPH_SWEEP(KT, 117) SPH_SWEEP(KT, 118) SPH_SWEEP(KT, 119)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
+SPH_SWEEP_KT_NBT(0)
+SPH_SWEEP_KT_NBT(1)
 #define SPH_SWEEP_ROW(KT) \
   {Sweep_##KT##_0, Sweep_##KT##_1, Sweep_##KT##_2, Sweep_##KT##_3, Sweep_##KT##_4, Sweep_##KT##_5, Sweep_##KT##_6, Sweep_##KT##_7, \
    Sweep_##KT##_8, Sweep_##KT##_9, Sweep_##KT##_10, Sweep_##KT##_11, Sweep_##KT##_12, Sweep_##KT##_13, Sweep_##KT##_14, Sweep_##KT##_15, \
@@ -315,8 +325,16 @@ SPH_SWEEP_KT(1)
    Sweep_##KT##_32, Sweep_##KT##_33, Sweep_##KT##_34, Sweep_##KT##_35, Sweep_##KT##_36, Sweep_##KT##_37, Sweep_##KT##_38, Sweep_##KT##_39, \
    Sweep_##KT##_40, Sweep_##KT##_41, Sweep_##KT##_42, Sweep_##KT##_43, Sweep_##KT##_44, Sweep_##KT##_45, Sweep_##KT##_46, Sweep_##KT##_47, \
    Sweep_##KT##_48, Sweep_##KT##_49, Sweep_##KT##_50, Sweep_##KT##_51, Sweep_##KT##_52, Sweep_##KT##_53, Sweep_##KT##_54, Sweep_##KT##_55, \
+   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
+   Sweep_##KT##_64, Sweep_##KT##_65, Sweep_##KT##_66, Sweep_##KT##_67, Sweep_##KT##_68, Sweep_##KT##_69, Sweep_##KT##_70, Sweep_##KT##_71, \
+   Sweep_##KT##_72, Sweep_##KT##_73, Sweep_##KT##_74, Sweep_##KT##_75, Sweep_##KT##_76, Sweep_##KT##_77, Sweep_##KT##_78, Sweep_##KT##_79, \
+   Sweep_##KT##_80, Sweep_##KT##_81, Sweep_##KT##_82, Sweep_##KT##_83, Sweep_##KT##_84, Sweep_##KT##_85, Sweep_##KT##_86, Sweep_##KT##_87, \
+   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
+   Sweep_##KT##_96, Sweep_##KT##_97, Sweep_##KT##_98, Sweep_##KT##_99, Sweep_##KT##_100, Sweep_##KT##_101, Sweep_##KT##_102, Sweep_##KT##_103, \
+   Sweep_##KT##_104, Sweep_##KT##_105, Sweep_##KT##_106, Sweep_##KT##_107, Sweep_##KT##_108, Sweep_##KT##_109, Sweep_##KT##_110, Sweep_##KT##_111, \
+   Sweep_##KT##_112, Sweep_##KT##_113, Sweep_##KT##_114, Sweep_##KT##_115, Sweep_##KT##_116, Sweep_##KT##_117, Sweep_##KT##_118, Sweep_##KT##_119, \
    NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL}
-static const SweepFn sweeps[2][64] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
+static const SweepFn sweeps[2][128] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
 
 
 PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscBool track_mu)
@@ -383,12 +401,12 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.rho0     = fl->rho0;
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
   C.hc1 = 1.0 / fl->gamma;
-  C.pbmin = fl->btension ? PETSC_MIN_REAL : 0.0;
   if (fl->alpha > 0) flags |= SWEEP_AV;
   if (fl->nu > 0) flags |= SWEEP_LAM;
   if (fl->eps > 0) flags |= SWEEP_XSPH;
   if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
   if (track_mu) flags |= SWEEP_MU;
+  if (!fl->btension) flags |= SWEEP_NBT;
   fl->mumax  = 0;
   fl->npairs = 0;
   /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
