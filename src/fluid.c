@@ -297,8 +297,10 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
 }
 
 typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const PetscInt *, PetscInt *, PetscReal *, PetscLogDouble *);
-#define SPH_SWEEP(KT, FL) \
-  static void Sweep_##KT##_##FL(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscInt *cp, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, nfl, cp, mu, np); }
+/* one instantiation per kernel and flag set: Sweep_KT_FL, and Sweep_KT_FL_nbt with SWEEP_NBT added */
+#define SPH_SWEEP_FN(NAME, KT, FL) \
+  static void NAME(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscInt *cp, PetscReal *mu, PetscLogDouble *np) { SweepT(C, g, s, o, KT, FL, jl, mk, nfl, cp, mu, np); }
+#define SPH_SWEEP(KT, FL) SPH_SWEEP_FN(Sweep_##KT##_##FL, KT, FL) SPH_SWEEP_FN(Sweep_##KT##_##FL##_nbt, KT, (FL) | SWEEP_NBT)
 #define SPH_SWEEP_KT(KT) \
   SPH_SWEEP(KT, 0) SPH_SWEEP(KT, 1) SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) \
   SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
@@ -306,35 +308,19 @@ typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2]
   SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37) SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) \
   SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) \
   SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55)
-#define SPH_SWEEP_KT_NBT(KT) \
-  SPH_SWEEP(KT, 64) SPH_SWEEP(KT, 65) SPH_SWEEP(KT, 66) SPH_SWEEP(KT, 67) SPH_SWEEP(KT, 68) SPH_SWEEP(KT, 69) SPH_SWEEP(KT, 70) SPH_SWEEP(KT, 71) \
-  SPH_SWEEP(KT, 72) SPH_SWEEP(KT, 73) SPH_SWEEP(KT, 74) SPH_SWEEP(KT, 75) SPH_SWEEP(KT, 76) SPH_SWEEP(KT, 77) SPH_SWEEP(KT, 78) SPH_SWEEP(KT, 79) \
-  SPH_SWEEP(KT, 80) SPH_SWEEP(KT, 81) SPH_SWEEP(KT, 82) SPH_SWEEP(KT, 83) SPH_SWEEP(KT, 84) SPH_SWEEP(KT, 85) SPH_SWEEP(KT, 86) SPH_SWEEP(KT, 87) \
-  SPH_SWEEP(KT, 96) SPH_SWEEP(KT, 97) SPH_SWEEP(KT, 98) SPH_SWEEP(KT, 99) SPH_SWEEP(KT, 100) SPH_SWEEP(KT, 101) SPH_SWEEP(KT, 102) SPH_SWEEP(KT, 103) \
-  SPH_SWEEP(KT, 104) SPH_SWEEP(KT, 105) SPH_SWEEP(KT, 106) SPH_SWEEP(KT, 107) SPH_SWEEP(KT, 108) SPH_SWEEP(KT, 109) SPH_SWEEP(KT, 110) SPH_SWEEP(KT, 111) \
-  SPH_SWEEP(KT, 112) SPH_SWEEP(KT, 113) SPH_SWEEP(KT, 114) SPH_SWEEP(KT, 115) SPH_SWEEP(KT, 116) SPH_SWEEP(KT, 117) SPH_SWEEP(KT, 118) SPH_SWEEP(KT, 119)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
-SPH_SWEEP_KT_NBT(0)
-SPH_SWEEP_KT_NBT(1)
-#define SPH_SWEEP_ROW(KT) \
-  {Sweep_##KT##_0, Sweep_##KT##_1, Sweep_##KT##_2, Sweep_##KT##_3, Sweep_##KT##_4, Sweep_##KT##_5, Sweep_##KT##_6, Sweep_##KT##_7, \
-   Sweep_##KT##_8, Sweep_##KT##_9, Sweep_##KT##_10, Sweep_##KT##_11, Sweep_##KT##_12, Sweep_##KT##_13, Sweep_##KT##_14, Sweep_##KT##_15, \
-   Sweep_##KT##_16, Sweep_##KT##_17, Sweep_##KT##_18, Sweep_##KT##_19, Sweep_##KT##_20, Sweep_##KT##_21, Sweep_##KT##_22, Sweep_##KT##_23, \
+/* S: empty, or _nbt for the instantiations without boundary tension */
+#define SPH_SWEEP_ROW(KT, S) \
+  {Sweep_##KT##_0##S, Sweep_##KT##_1##S, Sweep_##KT##_2##S, Sweep_##KT##_3##S, Sweep_##KT##_4##S, Sweep_##KT##_5##S, Sweep_##KT##_6##S, Sweep_##KT##_7##S, \
+   Sweep_##KT##_8##S, Sweep_##KT##_9##S, Sweep_##KT##_10##S, Sweep_##KT##_11##S, Sweep_##KT##_12##S, Sweep_##KT##_13##S, Sweep_##KT##_14##S, Sweep_##KT##_15##S, \
+   Sweep_##KT##_16##S, Sweep_##KT##_17##S, Sweep_##KT##_18##S, Sweep_##KT##_19##S, Sweep_##KT##_20##S, Sweep_##KT##_21##S, Sweep_##KT##_22##S, Sweep_##KT##_23##S, \
    NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
-   Sweep_##KT##_32, Sweep_##KT##_33, Sweep_##KT##_34, Sweep_##KT##_35, Sweep_##KT##_36, Sweep_##KT##_37, Sweep_##KT##_38, Sweep_##KT##_39, \
-   Sweep_##KT##_40, Sweep_##KT##_41, Sweep_##KT##_42, Sweep_##KT##_43, Sweep_##KT##_44, Sweep_##KT##_45, Sweep_##KT##_46, Sweep_##KT##_47, \
-   Sweep_##KT##_48, Sweep_##KT##_49, Sweep_##KT##_50, Sweep_##KT##_51, Sweep_##KT##_52, Sweep_##KT##_53, Sweep_##KT##_54, Sweep_##KT##_55, \
-   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
-   Sweep_##KT##_64, Sweep_##KT##_65, Sweep_##KT##_66, Sweep_##KT##_67, Sweep_##KT##_68, Sweep_##KT##_69, Sweep_##KT##_70, Sweep_##KT##_71, \
-   Sweep_##KT##_72, Sweep_##KT##_73, Sweep_##KT##_74, Sweep_##KT##_75, Sweep_##KT##_76, Sweep_##KT##_77, Sweep_##KT##_78, Sweep_##KT##_79, \
-   Sweep_##KT##_80, Sweep_##KT##_81, Sweep_##KT##_82, Sweep_##KT##_83, Sweep_##KT##_84, Sweep_##KT##_85, Sweep_##KT##_86, Sweep_##KT##_87, \
-   NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
-   Sweep_##KT##_96, Sweep_##KT##_97, Sweep_##KT##_98, Sweep_##KT##_99, Sweep_##KT##_100, Sweep_##KT##_101, Sweep_##KT##_102, Sweep_##KT##_103, \
-   Sweep_##KT##_104, Sweep_##KT##_105, Sweep_##KT##_106, Sweep_##KT##_107, Sweep_##KT##_108, Sweep_##KT##_109, Sweep_##KT##_110, Sweep_##KT##_111, \
-   Sweep_##KT##_112, Sweep_##KT##_113, Sweep_##KT##_114, Sweep_##KT##_115, Sweep_##KT##_116, Sweep_##KT##_117, Sweep_##KT##_118, Sweep_##KT##_119, \
+   Sweep_##KT##_32##S, Sweep_##KT##_33##S, Sweep_##KT##_34##S, Sweep_##KT##_35##S, Sweep_##KT##_36##S, Sweep_##KT##_37##S, Sweep_##KT##_38##S, Sweep_##KT##_39##S, \
+   Sweep_##KT##_40##S, Sweep_##KT##_41##S, Sweep_##KT##_42##S, Sweep_##KT##_43##S, Sweep_##KT##_44##S, Sweep_##KT##_45##S, Sweep_##KT##_46##S, Sweep_##KT##_47##S, \
+   Sweep_##KT##_48##S, Sweep_##KT##_49##S, Sweep_##KT##_50##S, Sweep_##KT##_51##S, Sweep_##KT##_52##S, Sweep_##KT##_53##S, Sweep_##KT##_54##S, Sweep_##KT##_55##S, \
    NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL}
-static const SweepFn sweeps[2][128] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
+static const SweepFn sweeps[2][2][64] = {{SPH_SWEEP_ROW(0, ), SPH_SWEEP_ROW(0, _nbt)}, {SPH_SWEEP_ROW(1, ), SPH_SWEEP_ROW(1, _nbt)}};
 
 
 PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscBool track_mu)
@@ -425,7 +411,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   }
   /* the measured load: cells emptied or handed over since the last step must read 0 */
   if (track_mu) PetscCall(PetscArrayzero(fl->cellpairs, g->ncells));
-  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][(flags & SWEEP_NBT) ? 1 : 0][flags & (SWEEP_NBT - 1)](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
   for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
