@@ -124,8 +124,8 @@ sphdem_stability_check(empty_rank_agree scene_stability_empty_rank ${CMAKE_CURRE
 
 # A body on every rank: in every file of the 2- and 3-rank runs its surface particles lie on every
 # rank; its trajectory (centre, velocity, angular velocity) is the 1-rank one within 1e-8 of each
-# column's scale (measured 7.8e-12 on 2 ranks, 9.8e-12 on 3, over the 750 fixed steps: summation
-# order only).
+# column's scale (measured 8.7e-12 on 2 ranks, 1.9e-11 on 3, over the 750 fixed steps with the fall
+# onto the floor: summation order only).
 sphdem_scene_clean(stability_body_all_ranks)
 foreach(np 1 2 3)
   sphdem_stability(body_all_ranks ${np} 300)
