@@ -169,10 +169,40 @@ def fluid_inside_box(d, size, dp):
     check("water particles deeper than dp/2 inside the body, worst particle file", worst, 0, 0)
 
 
+def water_level_from_pressure(d, size, dp, t0):
+    """The free-surface height that the water beside a floating box stands for, read from its
+    pressure: the mean over the particle files from t0 on of z + p / (rho0 g) over the water outside
+    the box's footprint (widened by dp) and below its bottom, where the water is at rest and
+    hydrostatic. This is the level the box's own support comes from: in a narrow gap the columns of
+    water are ragged next to the walls and a flat fill of the tank misses it (doc/stability-full-notes.md)."""
+    import h5py
+    B = read(d)[0]
+    tb, X = col(B, "t"), np.stack([col(B, c) for c in ("x", "y", "z")], axis=1)
+    heads, nfiles = [], 0
+    for fn in sorted(glob.glob(os.path.join(d, "particles_*.h5"))):
+        with h5py.File(fn, "r") as f:
+            t = float(f.attrs["time"])
+            if t < t0:
+                continue
+            x, p, k = f["position"][...], f["pressure"][...], f["kind"][...]
+        c = X[np.argmin(np.abs(tb - t))]
+        w = k == 0
+        beside = (np.abs(x[:, 0] - c[0]) > 0.5 * size[0] + dp) | (np.abs(x[:, 1] - c[1]) > 0.5 * size[1] + dp)
+        sel = w & beside & (x[:, 2] < c[2] - 0.5 * size[2])
+        heads.append(x[sel, 2] + p[sel] / (1000.0 * G))
+        nfiles += 1
+    if not heads or sum(h.size for h in heads) == 0:
+        sys.exit(f"{d}: no water beside the body and below it in the particle files from t = {t0:g} s: cannot read the level from the pressure")
+    h = np.concatenate(heads)
+    return float(h.mean()), float(h.std()), h.size, nfiles
+
+
 def float_(d, a):
-    """The centre settles where the run's own water holds the body: water volume from the fluid
-    particles of the first file (N dp^3), level H = (V_water + M / rho0) / A_tank, draft
-    M / (rho0 A_body), centre H - draft + height / 2."""
+    """The centre settles where the run's own water holds the body: draft M / (rho0 A_body), centre
+    H - draft + height / 2, with the level H either from a flat fill of the tank (--level fill: water
+    volume from the fluid particles of the first file, N dp^3, H = (V_water + M / rho0) / A_tank) or
+    from the pressure of the water beside the body (--level pressure, water_level_from_pressure;
+    needs --size). Both are printed; the one chosen is checked."""
     import h5py
     B = read(d)[0]
     t, z = col(B, "t"), col(B, "z")
@@ -180,11 +210,25 @@ def float_(d, a):
     with h5py.File(first, "r") as f:
         nf = int((f["kind"][:] == 0).sum())
     vw = nf * a.dp**3
-    H = (vw + a.mass / 1000.0) / a.tank_area
-    zc = H - a.mass / (1000.0 * a.body_area) + 0.5 * a.height
+    Hfill = (vw + a.mass / 1000.0) / a.tank_area
+    draft = a.mass / (1000.0 * a.body_area)
     late = t > t[-1] - 0.3
-    print(f"float: {len(t)} rows to t = {t[-1]:.3f} s; {nf} fluid particles, level {H:.5f} m, expected centre {zc:.5f} m")
-    check("mean centre height over the last 0.3 s - expected, in dp", (z[late].mean() - zc) / a.dp, -a.tol, a.tol)
+    zm = z[late].mean()
+    level = getattr(a, "level", "fill")
+    print(f"float: {len(t)} rows to t = {t[-1]:.3f} s; {nf} fluid particles, flat-fill level {Hfill:.5f} m,"
+          f" draft {draft:.5f} m, mean centre over the last 0.3 s {zm:.5f} m")
+    H = Hfill
+    if a.size:
+        Hp, Hs, n, nfl = water_level_from_pressure(d, a.size, a.dp, t[-1] - 0.3)
+        print(f"  level from the pressure beside the body: {Hp:.5f} m (std {Hs:.2e} m over {n} particle values in {nfl} files);"
+              f" flat fill {Hfill:.5f} m, {(Hp - Hfill) / a.dp:+.3f} dp from it")
+        if level == "pressure":
+            H = Hp
+    elif level == "pressure":
+        sys.exit("float --level pressure needs --size")
+    zc = H - draft + 0.5 * a.height
+    print(f"  expected centre ({level} level) {zc:.5f} m")
+    check(f"mean centre height over the last 0.3 s - expected ({level} level), in dp", (zm - zc) / a.dp, -a.tol, a.tol)
     check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
     if a.size:
         fluid_inside_box(d, a.size, a.dp)
@@ -265,6 +309,7 @@ def main():
     p.add_argument("--height", type=float, help="float: body height [m]")
     p.add_argument("--size", type=lambda v: [float(c) for c in v.split(",")], help="float, submerged: box edges a,b,c [m]: no water inside (needs --dp)")
     p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]; submerged: relative")
+    p.add_argument("--level", choices=["fill", "pressure"], default="fill", help="float: the water level from a flat fill of the tank or from the pressure beside the body (needs --size)")
     p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
     p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")
     p.add_argument("--compare", help="submerged: another run of the same body whose mean vertical force this one must match")

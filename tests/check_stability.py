@@ -507,6 +507,7 @@ def main():
     p.add_argument("--body-area", type=float, help="light_solid: waterplane area of the body [m^2]")
     p.add_argument("--height", type=float, help="light_solid: body height [m]")
     p.add_argument("--tol", type=float, default=0.25, help="light_solid: float tolerance [dp]; bodies_in_flow: overlap / half size")
+    p.add_argument("--level", choices=["fill", "pressure"], default="fill", help="light_solid: the water level checked: a flat fill of the tank (default) or the pressure beside the body (both are printed)")
     # stack
     p.add_argument("--creep", type=float, default=0.1, help="stack: largest move over the last half [dp]")
     p.add_argument("--jitter", type=float, default=1e-3, help="stack: speed below which jitter is not counted [m/s]")
