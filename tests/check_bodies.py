@@ -173,8 +173,9 @@ def water_level_from_pressure(d, size, dp, t0):
     """The free-surface height that the water beside a floating box stands for, read from its
     pressure: the mean over the particle files from t0 on of z + p / (rho0 g) over the water outside
     the box's footprint (widened by dp) and below its bottom, where the water is at rest and
-    hydrostatic. This is the level the box's own support comes from: in a narrow gap the columns of
-    water are ragged next to the walls and a flat fill of the tank misses it (doc/stability-full-notes.md)."""
+    hydrostatic. This is the level the box's own support comes from. Where it differs from the flat
+    fill, the water's pressure is off its level: in the full-size light_solid case the tank's dynamic
+    wall particles hold it 3.4 mm of head up (doc/stability-full-notes.md)."""
     import h5py
     B = read(d)[0]
     tb, X = col(B, "t"), np.stack([col(B, c) for c in ("x", "y", "z")], axis=1)
