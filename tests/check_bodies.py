@@ -215,7 +215,7 @@ def float_(d, a):
     draft = a.mass / (1000.0 * a.body_area)
     late = t > t[-1] - 0.3
     zm = z[late].mean()
-    level = getattr(a, "level", "fill")
+    level = a.level
     print(f"float: {len(t)} rows to t = {t[-1]:.3f} s; {nf} fluid particles, flat-fill level {Hfill:.5f} m,"
           f" draft {draft:.5f} m, mean centre over the last 0.3 s {zm:.5f} m")
     H = Hfill
