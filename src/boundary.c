@@ -15,6 +15,8 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
   PetscCall(PetscOptionsEnum("-sph_boundary_bodies", "Pressure of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->bodies, (PetscEnum *)&b->bodies, NULL));
+  PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_xsph"));
+  PetscCall(PetscOptionsBool("-sph_boundary_xsph", "Dynamic boundary particles: continuity (eq. 4) with the water's XSPH velocity (eq. 7), the one it moves with (default: v alone, the paper's; the difference stays in walls the water left)", "SphBoundarySetFromOptions", b->xsph, &b->xsph, NULL));
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
@@ -23,12 +25,14 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscInt nb, const PetscReal g[3], const SphFluid *fl)
+PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool has_walls, PetscInt nb, const PetscReal g[3], const SphFluid *fl)
 {
   PetscFunctionBeginUser;
   b->extrap[SPH_KIND_FIXED]  = (PetscBool)(has_fluid && b->walls == SPH_BOUNDARY_EXTRAPOLATED);
   b->extrap[SPH_KIND_MOVING] = (PetscBool)(has_fluid && nb > 0 && b->bodies == SPH_BOUNDARY_EXTRAPOLATED);
   b->active                  = (PetscBool)(b->extrap[SPH_KIND_FIXED] || b->extrap[SPH_KIND_MOVING]);
+  /* the pass runs where there is XSPH and some dynamic boundary: walls or bodies with the dynamic rule */
+  b->xsph_on = (PetscBool)(b->xsph && has_fluid && fl->eps > 0 && ((has_walls && b->walls == SPH_BOUNDARY_DYNAMIC) || (nb > 0 && b->bodies == SPH_BOUNDARY_DYNAMIC)));
   b->nb                      = nb;
   b->repel                   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
   b->rep_r0                  = 0.5 * fl->dp;
@@ -45,6 +49,7 @@ PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s%s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies], b->bodies == SPH_BOUNDARY_EXTRAPOLATED ? (b->body_accel ? " (with the body's acceleration)" : " (without the body's lagged acceleration)") : ""));
+  if (b->xsph_on) PetscCall(PetscViewerASCIIPrintf(v, "Dynamic boundary continuity with the water's XSPH velocity (-sph_boundary_xsph)\n"));
   if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a body's surface, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
 }
@@ -54,6 +59,8 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscFunctionBeginUser;
   PetscCall(PetscFree(b->acc));
   PetscCall(PetscFree(b->rep_ft));
+  PetscCall(PetscFree(b->gxs));
+  b->gxscap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -141,6 +148,57 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   }
   PetscCall(PetscLogFlops(20.0 * npairs));
   PetscCall(PetscLogEventEnd(SPH_BoundaryPressure, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], SphHalo *h, const PetscReal *xs, PetscReal *drho)
+{
+  const SphKernel    *K = &fl->kernel;
+  const SphKernelType kt = fl->ktype;
+  const PetscReal     s2 = K->support * K->support;
+  const PetscReal    *xsb[2];
+  PetscLogDouble      npairs = 0;
+
+  PetscFunctionBeginUser;
+  if (!bd->xsph_on) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_BoundaryXSPH, 0, 0, 0, 0));
+  if (set[1].n > bd->gxscap) {
+    PetscCall(PetscFree(bd->gxs));
+    bd->gxscap = set[1].n + set[1].n / 10 + 64;
+    PetscCall(PetscMalloc1(3 * bd->gxscap, &bd->gxs));
+  }
+  PetscCall(SphHaloBcastVec3(h, xs, bd->gxs));
+  xsb[0] = xs;
+  xsb[1] = bd->gxs;
+  for (PetscInt a = 0; a < g->nactive_owned; a++) {
+    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
+    const PetscInt *kind = set[0].kind;
+    PetscInt        ib = i0;
+    while (ib < i1 && kind[ib] == SPH_KIND_FLUID) ib++; /* the fluid comes first in a cell */
+    for (PetscInt i = ib; i < i1; i++) {
+      if (kind[i] == SPH_KIND_SURFACE || bd->extrap[kind[i]]) continue; /* only what integrates continuity */
+      const PetscReal *xi = &set[0].x[3 * i];
+      PetscReal        d = 0;
+      for (int n = 0; n < 27; n++) {
+        const PetscInt    cb = c + g->full[n];
+        const int         sb = g->owner[cb] == g->rank ? 0 : 1;
+        const SphPairSet *B  = &set[sb];
+        const PetscReal  *X = xsb[sb];
+        const PetscInt    j1 = g->start[cb] + g->count[cb];
+        for (PetscInt j = g->start[cb]; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) {
+          const PetscReal dx = xi[0] - B->x[3 * j], dy = xi[1] - B->x[3 * j + 1], dz = xi[2] - B->x[3 * j + 2];
+          const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= s2) continue;
+          /* eq. 4 with v_j + dv_j for the water: the extra part, -m_j dv_j . (x_b - x_j) F */
+          d -= B->m[j] * (X[3 * j] * dx + X[3 * j + 1] * dy + X[3 * j + 2] * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
+          npairs++;
+        }
+      }
+      drho[i] += d;
+    }
+  }
+  PetscCall(PetscLogFlops(15.0 * npairs));
+  PetscCall(PetscLogEventEnd(SPH_BoundaryXSPH, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

@@ -140,7 +140,7 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
-#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension */
+#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension (selects the table's half, not a flag set) */
 
 typedef struct {
   SphKernel k;
@@ -392,7 +392,6 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   if (fl->eps > 0) flags |= SWEEP_XSPH;
   if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
   if (track_mu) flags |= SWEEP_MU;
-  if (!fl->btension) flags |= SWEEP_NBT;
   fl->mumax  = 0;
   fl->npairs = 0;
   /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
@@ -411,7 +410,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   }
   /* the measured load: cells emptied or handed over since the last step must read 0 */
   if (track_mu) PetscCall(PetscArrayzero(fl->cellpairs, g->ncells));
-  sweeps[fl->ktype][(flags & SWEEP_NBT) ? 1 : 0][flags & (SWEEP_NBT - 1)](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][fl->btension ? 0 : 1][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
   for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));

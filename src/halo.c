@@ -225,3 +225,13 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode SphHaloBcastVec3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

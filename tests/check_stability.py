@@ -9,7 +9,7 @@ another dp passes its own.
   tank_rest DIR          water at rest for >= 20,000 steps: none lost, speeds and pressure noise
                          bounded, no drift of the centre of mass or of the free surface
   dam_break DIR          violent dam break: finite, no water through a wall, density in a band,
-                         no energy created
+                         no energy created; with --dry-wall-p, walls the water left hold no pressure
   dense_solid DIR        heavy box thrown down through water: no tunnelling into the floor, rests on
                          it, no water inside it, finite
   light_solid DIR        light box released at the bottom: rises and floats at its Archimedes height
@@ -49,7 +49,7 @@ def particle_files(d):
     return files
 
 
-def read_files(d, fields=("position", "velocity", "density", "pressure", "kind", "mass")):
+def read_files(d, fields=("position", "velocity", "density", "pressure", "kind", "mass", "id")):
     """Every particle file of d, in order: a dict of the fields and the time."""
     import h5py
     out = []
@@ -208,6 +208,48 @@ def dam_break(d, a):
     check("highest water within a column width of the far wall / the column's first top (run-up)", (runup - lo[2]) / (top0 - lo[2]), 0.8, 1e9)
     check("energy dissipated by the end / releasable energy", (E0 - E[-1]) / Erel, a.dissipated, 1.0)
     print(f"  (largest speed {dg['vmax'].max():.3f} m/s)")
+    if a.dry_wall_p is not None:
+        dry_walls(files, a)
+
+
+def dry_walls(files, a):
+    """Walls the water has left forget it: every fixed boundary particle that starts at rest density
+    (above the water: no pressure in the first file) with no water within the kernel support 2h
+    (h = hfac sqrt(3) dp), has some in a later file and none in the last holds a pressure of at most
+    a.dry_wall_p rho0 g dp there. Continuity brings it back to rho0 when its water neighbours
+    leave; with
+    -sph_boundary_floor pressure that holds whatever happened in between, while the paper's floor at
+    rho0 keeps whatever the water built up and then could not take away."""
+    r2 = (2.0 * a.hfac * np.sqrt(3.0) * a.dp) ** 2
+
+    def wet(f):
+        x, k = f["position"], f["kind"]
+        xw, walls = x[k == 0], np.flatnonzero(k == 1)
+        near = np.zeros(len(walls), bool)
+        for c in range(0, len(walls), 1024):  # blocks: walls x water distances in bounded memory
+            b = walls[c:c + 1024]
+            near[c:c + 1024] = ((x[b, None, :] - xw[None, :, :]) ** 2).sum(axis=2).min(axis=1) < r2
+        return dict(zip(f["id"][walls].tolist(), near))
+
+    last = files[-1]
+    f0 = files[0]
+    start = wet(f0)
+    p0 = dict(zip(f0["id"].tolist(), f0["pressure"].tolist()))
+    start = {i: w or p0[i] != 0.0 for i, w in start.items()}  # wet or hydrostatic at the start: not counted
+    ever = {}
+    for f in files[1:-1]:
+        for i, w in wet(f).items():
+            ever[i] = ever.get(i, False) or w
+    now = wet(last)
+    left = {i for i, w in now.items() if not w and not start.get(i, True) and ever.get(i, False)}
+    ids = last["id"]
+    sel = np.isin(ids, np.fromiter(left, dtype=np.int64, count=len(left)))
+    pd = last["pressure"][sel]
+    print(f"walls the water left by t = {last['time']:.4g} s: {int(sel.sum())} wall particles (of {len(now)}) started dry at rho0, "
+          f"had water within 2h later and none now; their pressure: mean {pd.mean() if len(pd) else 0:.4g} Pa, "
+          f"largest {pd.max() if len(pd) else 0:.4g} Pa (rho0 g dp = {RHO0 * G * a.dp:.4g} Pa)")
+    check("walls the water left: how many", float(sel.sum()), 1, 1e9)
+    check("walls the water left: largest pressure / (rho0 g dp)", (pd.max() if len(pd) else 0.0) / (RHO0 * G * a.dp), 0, a.dry_wall_p)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -492,6 +534,8 @@ def main():
     p.add_argument("--energy-tol", type=float, default=0.01, help="dam_break: energy rise allowed / releasable energy")
     p.add_argument("--column-width", type=float, default=0.06, help="dam_break: the water column's width [m] (the run-up is measured within it of the far wall)")
     p.add_argument("--dissipated", type=float, default=0.2, help="dam_break: least energy dissipated by the end / releasable")
+    p.add_argument("--dry-wall-p", type=float, help="dam_break: also check that wall particles with no water within 2h hold at most this pressure / (rho0 g dp) in the last file (-sph_boundary_floor pressure)")
+    p.add_argument("--hfac", type=float, default=1.2, help="dam_break --dry-wall-p: the run's -sph_hfac")
     # dense_solid, light_solid (check_bodies.py float)
     p.add_argument("--size", type=vec, help="box edges a,b,c [m]")
     p.add_argument("--density", type=float, help="dense_solid: body density [kg/m^3]")

@@ -56,6 +56,17 @@ add_test(NAME scene_ranks_agree_molteni_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_C
          --rtol 1e-9 ${mol_dir}/np1 ${mol_dir}/np2 ${mol_dir}/np3)
 set_tests_properties(scene_ranks_agree_molteni_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_molteni TIMEOUT 60)
 
+# The same with the water's XSPH velocity in the walls' continuity (-sph_boundary_xsph): its pass
+# reads the XSPH corrections of ghost water, broadcast after the sweep.
+set(bx_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_boundary_xsph)
+sphdem_scene_clean(ranks_agree_boundary_xsph)
+foreach(np 1 2 3)
+  sphdem_scene_run(ranks_agree_boundary_xsph np${np} ${np} 120 -options_file ${db} -sph_boundary_xsph)
+endforeach()
+add_test(NAME scene_ranks_agree_boundary_xsph_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+         --rtol 1e-9 ${bx_dir}/np1 ${bx_dir}/np2 ${bx_dir}/np3)
+set_tests_properties(scene_ranks_agree_boundary_xsph_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_boundary_xsph TIMEOUT 60)
+
 # Repartitions during the run (a load-imbalance threshold every check exceeds, a check every 5 steps):
 # the cell map changes and particles migrate mid-run; the result must still be the 1-rank one.
 sphdem_scene_clean(ranks_agree_repartition)

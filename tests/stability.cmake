@@ -7,7 +7,8 @@
 # and the hard cases of issue 4 part 3, one scene each (tests/scenes/stability_*.opts, coarse: dp =
 # 10 mm), checked by tests/check_stability.py (its docstrings give each physics and tolerance):
 #   scene_stability_tank_rest       water at rest for 20,000 steps: none lost, quiet, no drift
-#   scene_stability_dam_break       violent dam break: finite, none through a wall, density, energy
+#   scene_stability_dam_break       violent dam break: finite, none through a wall, density, energy;
+#                                   without XSPH the walls it left are back at rest density
 #   scene_stability_dense_solid     steel box thrown at 2 m/s through water: no tunnelling, rests
 #   scene_stability_light_solid     100 kg/m^3 box from the bottom: rises, floats at its draft
 #   scene_stability_stack           three boxes stacked in water for 1 s: no creep, no jitter
@@ -66,6 +67,15 @@ sphdem_stability_check(tank_rest_check scene_stability_tank_rest ${stab} tank_re
 sphdem_scene_clean(stability_dam_break)
 sphdem_stability(dam_break 2 900)
 sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/np2 --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01)
+# The walls' continuity (eq. 4) integrates to their water neighbours' kernel sum, so a wall particle
+# the surge reached and left is back at rho0, if the water moves with the velocity in eq. 4: with
+# -sph_xsph_eps 0 the wall particles that started dry, had water within 2h and have none at 0.6 s
+# hold at most 0.05 rho0 g dp (measured 0.016 Pa, 1.6e-4 of it, on 272 particles). With the
+# paper's XSPH (eq. 7: the water moves with v plus a correction eq. 4 does not see) they keep up to
+# 1.7 kPa (the run above): the walls' ratchet (doc/validation.md).
+sphdem_scene_run(stability_dam_break noxsph 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_xsph_eps 0)
+set_tests_properties(scene_stability_dam_break_noxsph PROPERTIES LABELS stability)
+sphdem_stability_check(dam_break_walls_forget scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/noxsph --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01 --dry-wall-p 0.05)
 
 # Steel box thrown down at 2 m/s: lowest corner never deeper in the floor than v sqrt(M/kn)
 # (measured 0.49 of it), at rest on the floor at the end, no water particle deeper than dp/2 inside

@@ -12,6 +12,15 @@
      back into its force with a gain of about rho A_face d / M, which above 1 grows from step to step
      (a 100 kg/m^3 box was thrown out of its tank; doc/equations.md). No memory: a body that moves through the water, enters or
      leaves it carries no density built up on the way.
+   The water's XSPH velocity in their continuity (-sph_boundary_xsph): the water moves with
+     v + its XSPH correction (eq. 7), while eq. 4 sees only v; a dynamic boundary particle's density
+     then drifts from its water neighbours' kernel sum wherever the correction is large, and the
+     drift stays when the water leaves (a dam break's walls keep up to 1.7 kPa with no water near
+     them; 0.02 Pa without XSPH, doc/validation.md). With the option, a pass after the sweep adds
+     -sum_j m_j dv_j . grad_b W_bj over the water neighbours j of each dynamic boundary particle b,
+     dv_j the XSPH correction of j in this evaluation (the one that moves it), so its continuity
+     uses the water's transport velocity. It costs a halo broadcast of dv and one more pass over the
+     boundary's water pairs.
    Why bodies default to extrapolated: their boundary particles meet fresh water all the time (the
    falling cube's front face, the rising block's surface crossing), and the continuity of a dynamic
    particle, clamped at rho0, only ever ratchets up: at dp = 4 mm the cube's top layer reached 7.6 kPa
@@ -21,6 +30,7 @@
 #include <sphdem/grid.h>
 #include <sphdem/particles.h>
 #include <sphdem/bodies.h>
+#include <sphdem/halo.h>
 
 typedef enum { SPH_BOUNDARY_DYNAMIC = 0, SPH_BOUNDARY_EXTRAPOLATED = 1 } SphBoundaryRule;
 PETSC_EXTERN const char *const SphBoundaryRules[];
@@ -28,6 +38,10 @@ PETSC_EXTERN const char *const SphBoundaryRules[];
 typedef struct {
   SphBoundaryRule walls;     /* -sph_boundary_walls: fixed boundary particles (tank, obstacles) */
   SphBoundaryRule bodies;    /* -sph_boundary_bodies: the boundary layers of bodies */
+  PetscBool       xsph;      /* -sph_boundary_xsph: the water's XSPH velocity in the dynamic boundary's continuity */
+  PetscBool       xsph_on;   /* ... and it runs: water with XSPH and some dynamic boundary */
+  PetscReal      *gxs;       /* [3 gxscap] the ghosts' XSPH corrections */
+  PetscInt        gxscap;
   PetscBool       extrap[4]; /* per SphKind: pressure extrapolated from the water (else continuity) */
   PetscBool       active;    /* some boundary particle of this scene is extrapolated */
   PetscReal      *acc;       /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
@@ -41,9 +55,9 @@ typedef struct {
 } SphBoundary;
 
 PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);
-/* has_fluid: the scene holds water (nothing to extrapolate otherwise); nb: bodies; fl: the fluid
-   (set up: dp and c0 scale the repulsion). */
-PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
+/* has_fluid: the scene holds water (nothing to extrapolate otherwise); has_walls: a tank or
+   obstacles; nb: bodies; fl: the fluid (set up: dp and c0 scale the repulsion, eps > 0 is XSPH). */
+PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscBool has_walls, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
 PETSC_EXTERN PetscErrorCode SphBoundaryView(const SphBoundary *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
 /* Density and pressure of the owned extrapolated boundary particles of f from the fluid of both sets
@@ -67,6 +81,10 @@ PETSC_EXTERN PetscErrorCode SphBoundaryExtrapolate(SphBoundary *, const SphFluid
    (doc/equations.md). Adds to the rates acc of the owned water of own (per unit mass); needs no
    ghost, since every rank holds every body. */
 PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, const SphPairSet *own, const SphBodies *bs, PetscReal *acc);
+/* Adds to drho (the owned particles' density rates, indexed as set[0]) the water's XSPH velocity
+   term of each owned dynamic boundary particle's continuity, -sum_j m_j dv_j . grad_b W_bj, from
+   the corrections xs of the owned water (the sweep's, [n][3]) and of the ghosts (broadcast here). */
+PETSC_EXTERN PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], SphHalo *, const PetscReal *xs, PetscReal *drho);
 /* Does a particle of this kind integrate continuity (fluid, dynamic boundary)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {

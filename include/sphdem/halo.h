@@ -43,4 +43,7 @@ PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *
 PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
 /* Refresh ghost density and pressure only (after the boundary particles' were extrapolated). */
 PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
+/* Copy a 3-vector per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
+   [ng][3]) of the last build. */
+PETSC_EXTERN PetscErrorCode SphHaloBcastVec3(SphHalo *, const PetscReal *owned, PetscReal *ghosts);
 #endif
