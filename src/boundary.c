@@ -157,6 +157,7 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
   const SphKernelType kt = fl->ktype;
   const PetscReal     s2 = K->support * K->support;
   const PetscReal    *xsb[2];
+  const PetscInt     *kind = set[0].kind;
   PetscLogDouble      npairs = 0;
 
   PetscFunctionBeginUser;
@@ -172,8 +173,7 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
   xsb[1] = bd->gxs;
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
     const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
-    const PetscInt *kind = set[0].kind;
-    PetscInt        ib = i0;
+    PetscInt       ib = i0;
     while (ib < i1 && kind[ib] == SPH_KIND_FLUID) ib++; /* the fluid comes first in a cell */
     for (PetscInt i = ib; i < i1; i++) {
       if (kind[i] == SPH_KIND_SURFACE || bd->extrap[kind[i]]) continue; /* only what integrates continuity */

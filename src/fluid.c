@@ -140,7 +140,8 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
-#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension (selects the table's half, not a flag set) */
+#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension; compiled into the
+                         table's _nbt half, which the sweep call selects by btension (the index is the other flags) */
 
 typedef struct {
   SphKernel k;

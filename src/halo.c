@@ -192,6 +192,14 @@ PetscErrorCode SphHaloBuild(SphHalo *h, SphGrid *g, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode BcastVec3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode BcastDensity(SphHalo *h, const SphFields *f)
 {
   PetscFunctionBeginUser;
@@ -208,10 +216,8 @@ PetscErrorCode SphHaloUpdate(SphHalo *h, const SphFields *f)
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
   /* One field at a time: PetscSF keeps a pair of pack buffers per operation in flight, so four
      overlapping broadcasts would hold four times the ghost data in buffers. */
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->x, h->x, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->x, h->x, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, f->v, h->v, MPI_REPLACE));
+  PetscCall(BcastVec3(h, f->x, h->x));
+  PetscCall(BcastVec3(h, f->v, h->v));
   PetscCall(BcastDensity(h, f));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -230,8 +236,7 @@ PetscErrorCode SphHaloBcastVec3(SphHalo *h, const PetscReal *owned, PetscReal *g
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(BcastVec3(h, owned, ghosts));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

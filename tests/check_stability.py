@@ -216,10 +216,9 @@ def dry_walls(files, a):
     """Walls the water has left forget it: every fixed boundary particle that starts at rest density
     (above the water: no pressure in the first file) with no water within the kernel support 2h
     (h = hfac sqrt(3) dp), has some in a later file and none in the last holds a pressure of at most
-    a.dry_wall_p rho0 g dp there. Continuity brings it back to rho0 when its water neighbours
-    leave; with
-    -sph_boundary_floor pressure that holds whatever happened in between, while the paper's floor at
-    rho0 keeps whatever the water built up and then could not take away."""
+    a.dry_wall_p rho0 g dp there. Continuity (eq. 4) brings it back to rho0 when its water
+    neighbours leave, if the water moved with the velocity eq. 4 sees: without XSPH, or with
+    -sph_boundary_xsph up to the time integration's share; with the paper's XSPH what drifted stays."""
     r2 = (2.0 * a.hfac * np.sqrt(3.0) * a.dp) ** 2
 
     def wet(f):
@@ -534,7 +533,7 @@ def main():
     p.add_argument("--energy-tol", type=float, default=0.01, help="dam_break: energy rise allowed / releasable energy")
     p.add_argument("--column-width", type=float, default=0.06, help="dam_break: the water column's width [m] (the run-up is measured within it of the far wall)")
     p.add_argument("--dissipated", type=float, default=0.2, help="dam_break: least energy dissipated by the end / releasable")
-    p.add_argument("--dry-wall-p", type=float, help="dam_break: also check that wall particles with no water within 2h hold at most this pressure / (rho0 g dp) in the last file (-sph_boundary_floor pressure)")
+    p.add_argument("--dry-wall-p", type=float, help="dam_break: also check that the wall particles the water reached and left (dry at rho0 at the start, water within 2h later, none in the last file) hold at most this pressure / (rho0 g dp) there")
     p.add_argument("--hfac", type=float, default=1.2, help="dam_break --dry-wall-p: the run's -sph_hfac")
     # dense_solid, light_solid (check_bodies.py float)
     p.add_argument("--size", type=vec, help="box edges a,b,c [m]")
