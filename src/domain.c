@@ -96,7 +96,7 @@ static PetscErrorCode DomainPartition(SphDomain *dom, SphGrid *g, SphPartition *
           cw[q] += work[c];
           if (old && (cold[q] < 0 || g->owner[c] >= 0)) cold[q] = old[c]; /* an interior cell's owner wins */
         }
-    PetscCall(SphPartitionCells(PETSC_COMM_WORLD, C, cw, cold, co));
+    PetscCall(SphPartitionCells(PETSC_COMM_WORLD, part->objective, C, cw, cold, co));
     for (PetscInt k = 0; k < g->N[2]; k++)
       for (PetscInt j = 0; j < g->N[1]; j++)
         for (PetscInt i = 0; i < g->N[0]; i++) g->owner[(k * g->N[1] + j) * g->N[0] + i] = co[((k / b) * C[1] + j / b) * C[0] + i / b];

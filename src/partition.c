@@ -8,6 +8,11 @@
    break, 30 particles per water cell: particle max/mean 1.15 on 2-3 ranks, 1.22 on 7), so when
    there are at least as many occupied cells as ranks a second balance constraint, the particle
    count alone, is added (METIS multi-constraint): both are then balanced to METIS' 3 %.
+   METIS minimises the communication volume by default (-partition_objective volume), with each
+   cell's size 1 + its load: a cell next to another part sends its particles there as ghosts, so the
+   volume is the ghosts' work (and, for the particle load, their count), where the edge cut counts
+   pairs of cells whatever they hold and cuts through water as readily as through air. Measured on
+   benchmark T1 on 2 ranks: 14,834 ghosts against 26,886 with the edge cut (doc/performance.md).
    The new parts are relabelled against the previous map so that most particles keep their rank and
    a repartition migrates as little as possible. */
 #include <sphdem/partition.h>
@@ -18,6 +23,8 @@
 
 #define SPH_METIS_SEED 20240611 /* fixed seed: the same counts give the same map on every run */
 
+const char *const SphPartitionObjectives[] = {"volume", "cut", "SphPartitionObjective", "SPH_PARTITION_", NULL};
+
 PetscErrorCode SphPartitionSetFromOptions(SphPartition *part)
 {
   PetscFunctionBeginUser;
@@ -26,7 +33,9 @@ PetscErrorCode SphPartitionSetFromOptions(SphPartition *part)
   part->check_interval = 20;
   part->nrepartitions  = 0;
   part->measured       = PETSC_TRUE;
+  part->objective      = SPH_PARTITION_VOLUME;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Domain decomposition options", NULL);
+  PetscCall(PetscOptionsEnum("-partition_objective", "What METIS minimises: volume (the ghosts' load: each cell weighs 1 + its load once per other rank it borders) or cut (the pairs of neighbour cells on different ranks, whatever they hold)", "SphPartitionSetFromOptions", SphPartitionObjectives, (PetscEnum)part->objective, (PetscEnum *)&part->objective, NULL));
   {
     const char *const loads[] = {"particles", "pairs"};
     PetscInt          l       = 1;
@@ -86,11 +95,11 @@ static void ImproveBySwaps(PetscMPIInt size, const double overlap[], double eps,
 
 /* Rank 0 only: build the CSR cell graph, call METIS, relabel against oldowner. Errors are raised on
    PETSC_COMM_SELF and returned to the caller, which broadcasts the status so no rank is left waiting. */
-static PetscErrorCode PartitionOnRoot(PetscMPIInt size, const PetscInt ncell[3], PetscInt ncells, const PetscInt sum[], const PetscInt oldowner[], PetscInt owner[])
+static PetscErrorCode PartitionOnRoot(PetscMPIInt size, SphPartitionObjective obj, const PetscInt ncell[3], PetscInt ncells, const PetscInt sum[], const PetscInt oldowner[], PetscInt owner[])
 {
   const PetscInt nx = ncell[0], ny = ncell[1], nz = ncell[2];
   PetscInt64     nedge, wtot = 0;
-  idx_t         *xadj, *adjncy, *vwgt, *part;
+  idx_t         *xadj, *adjncy, *vwgt, *vsize, *part;
   idx_t          nvtxs = (idx_t)ncells, ncon, nparts = (idx_t)size, objval = 0, e = 0;
   PetscInt       noccupied = 0, *npartcells;
   idx_t          options[METIS_NOPTIONS];
@@ -115,7 +124,7 @@ static PetscErrorCode PartitionOnRoot(PetscMPIInt size, const PetscInt ncell[3],
      ranks it cannot, and METIS then sacrifices the first constraint too (an empty grid would even
      give it a zero-total constraint). */
   ncon = noccupied >= size ? 2 : 1;
-  PetscCall(PetscMalloc4(ncells + 1, &xadj, nedge > 0 ? nedge : 1, &adjncy, (size_t)ncon * ncells, &vwgt, ncells, &part));
+  PetscCall(PetscMalloc5(ncells + 1, &xadj, nedge > 0 ? nedge : 1, &adjncy, (size_t)ncon * ncells, &vwgt, ncells, &vsize, ncells, &part));
   xadj[0] = 0;
   for (PetscInt k = 0; k < nz; k++) {
     for (PetscInt j = 0; j < ny; j++) {
@@ -135,6 +144,7 @@ static PetscErrorCode PartitionOnRoot(PetscMPIInt size, const PetscInt ncell[3],
         }
         xadj[c + 1] = e;
         vwgt[ncon * c] = (idx_t)(1 + sum[c]);
+        vsize[c]       = (idx_t)(1 + sum[c]);
         if (ncon == 2) vwgt[2 * c + 1] = (idx_t)sum[c];
       }
     }
@@ -145,7 +155,8 @@ static PetscErrorCode PartitionOnRoot(PetscMPIInt size, const PetscInt ncell[3],
   options[METIS_OPTION_SEED]      = SPH_METIS_SEED;
   options[METIS_OPTION_NUMBERING] = 0;
   /* METIS_OPTION_CONTIG stays off: contiguous parts fail on disconnected graphs. */
-  status = METIS_PartGraphKway(&nvtxs, &ncon, xadj, adjncy, vwgt, NULL, NULL, &nparts, NULL, NULL, options, &objval, part);
+  options[METIS_OPTION_OBJTYPE]   = obj == SPH_PARTITION_VOLUME ? METIS_OBJTYPE_VOL : METIS_OBJTYPE_CUT;
+  status = METIS_PartGraphKway(&nvtxs, &ncon, xadj, adjncy, vwgt, obj == SPH_PARTITION_VOLUME ? vsize : NULL, NULL, &nparts, NULL, NULL, options, &objval, part);
   PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartGraphKway failed (status %d: %s) on %" PetscInt_FMT " cells, %d parts", status,
              status == METIS_ERROR_INPUT ? "input error" : (status == METIS_ERROR_MEMORY ? "out of memory" : "error"), ncells, size);
   for (PetscInt c = 0; c < ncells; c++) PetscCheck(part[c] >= 0 && part[c] < nparts, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS returned part %d for cell %" PetscInt_FMT, (int)part[c], c);
@@ -230,11 +241,11 @@ static PetscErrorCode PartitionOnRoot(PetscMPIInt size, const PetscInt ncell[3],
   } else {
     for (PetscInt c = 0; c < ncells; c++) owner[c] = (PetscInt)part[c];
   }
-  PetscCall(PetscFree4(xadj, adjncy, vwgt, part));
+  PetscCall(PetscFree5(xadj, adjncy, vwgt, vsize, part));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphPartitionCells(MPI_Comm comm, const PetscInt ncell[3], const PetscInt count[], const PetscInt oldowner[], PetscInt owner[])
+PetscErrorCode SphPartitionCells(MPI_Comm comm, SphPartitionObjective obj, const PetscInt ncell[3], const PetscInt count[], const PetscInt oldowner[], PetscInt owner[])
 {
   PetscMPIInt rank, size;
   PetscInt64  n64;
@@ -263,7 +274,7 @@ PetscErrorCode SphPartitionCells(MPI_Comm comm, const PetscInt ncell[3], const P
     PetscCallMPI(MPI_Reduce(count, sum, ncells, MPIU_INT, MPI_SUM, 0, comm));
     /* Not PetscCall: a failure on rank 0 must still reach the broadcast below, or the other ranks
        would wait forever for a map that never comes. */
-    if (rank == 0) status = (int)PartitionOnRoot(size, ncell, ncells, sum, oldowner, owner);
+    if (rank == 0) status = (int)PartitionOnRoot(size, obj, ncell, ncells, sum, oldowner, owner);
     PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm));
     if (!status) PetscCallMPI(MPI_Bcast(owner, ncells, MPIU_INT, 0, comm));
     PetscCall(PetscFree(sum));

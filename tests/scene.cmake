@@ -146,12 +146,16 @@ set_tests_properties(scene_help_with_scene PROPERTIES ENVIRONMENT "${SPHDEM_TEST
 # out of balance, max/mean 1.122 over 300 steps; balancing the pairs the sweep measured per cell
 # (the default, -partition_load pairs) reaches 1.006 from the first check on. The test wants at most
 # 1.039 over 200 steps, and the particle-model run above 1.08, so that the scene keeps testing it.
+# The particle-model run uses the edge cut (-partition_objective cut, 1.115): with the default
+# volume objective the model's map happens to balance this scene's pairs too (1.020, 3,798 ghosts
+# against the cut's 7,490), and no repartition follows.
 add_test(NAME scene_partition_load_pairs COMMAND ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem>
          -options_file ${PROJECT_SOURCE_DIR}/examples/rising_block/rising_block_4mm.opts -dp 0.008 -ts_max_steps 200 -out_none -ts_monitor_interval 0)
 set_tests_properties(scene_partition_load_pairs PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "Load: pairs swept per rank, max/mean 1\\.0[0-3][0-9] over the run \\(-partition_load pairs\\)")
 add_test(NAME scene_partition_load_particles COMMAND ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem>
-         -options_file ${PROJECT_SOURCE_DIR}/examples/rising_block/rising_block_4mm.opts -dp 0.008 -ts_max_steps 200 -out_none -ts_monitor_interval 0 -partition_load particles)
+         -options_file ${PROJECT_SOURCE_DIR}/examples/rising_block/rising_block_4mm.opts -dp 0.008 -ts_max_steps 200 -out_none -ts_monitor_interval 0 -partition_load particles -partition_objective cut)
 set_tests_properties(scene_partition_load_particles PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "Load: pairs swept per rank, max/mean 1\\.(0[89]|[1-9][0-9])[0-9] over the run \\(-partition_load particles\\)")
 sphdem_scene_bad(partition_load "Unknown option work for -partition_load. Available options: particles pairs" ${tiny} -partition_load work)
+sphdem_scene_bad(partition_objective "Unknown option edges for -partition_objective. Available options: volume cut" ${tiny} -partition_objective edges)

@@ -69,6 +69,36 @@ static PetscReal KeptFraction(PetscInt ncells, const PetscInt gcount[], const Pe
   return total > 0 ? (PetscReal)(kept / total) : 1.0;
 }
 
+/* The particles a map sends as ghosts: each cell's count once per other rank among its 26
+   neighbours (what the halo sends, SphHaloBuild). */
+static PetscInt64 GhostVolume(const PetscInt ncell[3], const PetscInt gcount[], const PetscInt owner[])
+{
+  PetscInt64 vol = 0;
+
+  for (PetscInt k = 0; k < ncell[2]; k++)
+    for (PetscInt j = 0; j < ncell[1]; j++)
+      for (PetscInt i = 0; i < ncell[0]; i++) {
+        const PetscInt c = (k * ncell[1] + j) * ncell[0] + i;
+        PetscInt       seen[26], nseen = 0;
+
+        if (!gcount[c]) continue;
+        for (PetscInt dk = -1; dk <= 1; dk++)
+          for (PetscInt dj = -1; dj <= 1; dj++)
+            for (PetscInt di = -1; di <= 1; di++) {
+              const PetscInt ii = i + di, jj = j + dj, kk = k + dk;
+              PetscInt       o, s;
+
+              if (ii < 0 || jj < 0 || kk < 0 || ii >= ncell[0] || jj >= ncell[1] || kk >= ncell[2]) continue;
+              o = owner[(kk * ncell[1] + jj) * ncell[0] + ii];
+              if (o == owner[c]) continue;
+              for (s = 0; s < nseen && seen[s] != o; s++) {}
+              if (s == nseen) seen[nseen++] = o;
+            }
+        vol += (PetscInt64)nseen * gcount[c];
+      }
+  return vol;
+}
+
 static PetscErrorCode TestDamBreak(MPI_Comm comm)
 {
   const PetscInt ncell[3] = {40, 12, 20}, ncells = 40 * 12 * 20, ppc = 30;
@@ -101,22 +131,36 @@ static PetscErrorCode TestDamBreak(MPI_Comm comm)
   }
 
   /* 1. Water held by one rank, then spread across ranks: same sums, so the same map. */
-  PetscCall(SphPartitionCells(comm, ncell, lone, NULL, map));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lone, NULL, map));
   PetscCall(CheckSameMap(comm, ncells, map, "dam break, one rank holds the water"));
   PetscCall(CheckBalance(comm, ncells, gcount, map, 1.10, "dam break, one rank holds the water"));
-  PetscCall(SphPartitionCells(comm, ncell, lspread, NULL, map2));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lspread, NULL, map2));
   PetscCall(CheckSameMap(comm, ncells, map2, "dam break, water spread over ranks"));
   PetscCall(CheckBalance(comm, ncells, gcount, map2, 1.10, "dam break, water spread over ranks"));
   for (PetscInt c = 0; c < ncells; c++) PetscCheck(map[c] == map2[c], comm, PETSC_ERR_PLIB, "Same counts gave different maps at cell %" PetscInt_FMT ": the partition is not reproducible", c);
 
+  /* 1b. The default objective sends fewer ghosts than the edge cut, at the same balance: the cut
+     counts pairs of cells, empty or full, and crosses the water as readily as the air. */
+  {
+    PetscInt64 vvol, cvol;
+
+    PetscCall(SphPartitionCells(comm, SPH_PARTITION_CUT, ncell, lspread, NULL, map2));
+    PetscCall(CheckSameMap(comm, ncells, map2, "dam break, edge cut"));
+    PetscCall(CheckBalance(comm, ncells, gcount, map2, 1.10, "dam break, edge cut"));
+    vvol = GhostVolume(ncell, gcount, map);
+    cvol = GhostVolume(ncell, gcount, map2);
+    PetscCall(PetscPrintf(comm, "  ghosts sent: %" PetscInt64_FMT " with -partition_objective volume, %" PetscInt64_FMT " with cut (%" PetscInt_FMT " particles)\n", vvol, cvol, ppc * 15 * 12 * 8));
+    PetscCheck(size == 1 || vvol < cvol, comm, PETSC_ERR_PLIB, "The volume objective sends %" PetscInt64_FMT " ghosts, not fewer than the edge cut's %" PetscInt64_FMT, vvol, cvol);
+  }
+
   /* 2. Relabelling against a permuted copy of the map, and against the map itself. */
   for (PetscInt c = 0; c < ncells; c++) old[c] = (map[c] + 1) % size;
-  PetscCall(SphPartitionCells(comm, ncell, lspread, old, owner));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lspread, old, owner));
   PetscCall(CheckSameMap(comm, ncells, owner, "relabel against (map+1)%size"));
   f = KeptFraction(ncells, gcount, old, owner);
   PetscCall(PetscPrintf(comm, "  relabel against (map+1)%%size: %.2f %% of particles keep their rank\n", 100.0 * (double)f));
   PetscCheck(f >= 0.90, comm, PETSC_ERR_PLIB, "Relabelling against (map+1)%%size kept only %.2f %% of particles (need >= 90 %%)", 100.0 * (double)f);
-  PetscCall(SphPartitionCells(comm, ncell, lspread, map, owner));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lspread, map, owner));
   PetscCall(CheckSameMap(comm, ncells, owner, "relabel against the map itself"));
   f = KeptFraction(ncells, gcount, map, owner);
   PetscCall(PetscPrintf(comm, "  relabel against the map itself: %.2f %% of particles keep their rank\n", 100.0 * (double)f));
@@ -124,8 +168,8 @@ static PetscErrorCode TestDamBreak(MPI_Comm comm)
 
   /* Informational: the water moved; how many particles a repartition keeps with and without the
      relabelling (particles of the moved layout, owners from the first map). */
-  PetscCall(SphPartitionCells(comm, ncell, lshift, NULL, map2));
-  PetscCall(SphPartitionCells(comm, ncell, lshift, map, owner));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lshift, NULL, map2));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lshift, map, owner));
   PetscCall(CheckSameMap(comm, ncells, owner, "relabel after the water moved"));
   PetscCall(CheckBalance(comm, ncells, gshift, owner, 1.10, "water moved by 3 cells, relabelled"));
   f = KeptFraction(ncells, gshift, map, owner);
@@ -135,11 +179,11 @@ static PetscErrorCode TestDamBreak(MPI_Comm comm)
   /* An empty grid: weights are 1 per cell, the map must still be valid, and the tiny per-cell
      weight must make the relabelling keep the cells of a permuted previous map. */
   for (PetscInt c = 0; c < ncells; c++) lone[c] = 0;
-  PetscCall(SphPartitionCells(comm, ncell, lone, NULL, map));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lone, NULL, map));
   PetscCall(CheckSameMap(comm, ncells, map, "empty grid"));
   PetscCall(CheckBalance(comm, ncells, lone, map, 1.10, "empty grid"));
   for (PetscInt c = 0; c < ncells; c++) old[c] = (map[c] + 1) % size;
-  PetscCall(SphPartitionCells(comm, ncell, lone, old, owner));
+  PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, lone, old, owner));
   PetscCall(CheckSameMap(comm, ncells, owner, "empty grid relabelled"));
   f = KeptFraction(ncells, NULL, old, owner);
   PetscCall(PetscPrintf(comm, "  empty grid relabelled against (map+1)%%size: %.2f %% of cells keep their rank\n", 100.0 * (double)f));
@@ -171,7 +215,7 @@ static PetscErrorCode TestDegenerate(MPI_Comm comm)
     PetscCall(PetscMalloc3(ncells, &count, ncells, &gcount, ncells, &owner));
     for (PetscInt c = 0; c < ncells; c++) gcount[c] = c == 0 ? 100 : 0;
     for (PetscInt c = 0; c < ncells; c++) count[c] = rank == size - 1 ? gcount[c] : 0;
-    PetscCall(SphPartitionCells(comm, ncell[t], count, NULL, owner));
+    PetscCall(SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell[t], count, NULL, owner));
     PetscCall(CheckSameMap(comm, ncells, owner, what[t]));
     PetscCall(CheckBalance(comm, ncells, gcount, owner, 0.0, what[t]));
     PetscCall(PetscFree3(count, gcount, owner));
@@ -213,7 +257,7 @@ static PetscErrorCode ExpectPartitionError(MPI_Comm comm, const PetscInt ncell[3
 
   PetscFunctionBeginUser;
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
-  ierr = SphPartitionCells(comm, ncell, count, oldowner, owner);
+  ierr = SphPartitionCells(comm, SPH_PARTITION_VOLUME, ncell, count, oldowner, owner);
   PetscCall(PetscPopErrorHandler());
   failed = ierr ? 1 : 0;
   PetscCallMPI(MPI_Allreduce(&failed, &allfailed, 1, MPI_INT, MPI_MIN, comm));
