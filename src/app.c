@@ -252,6 +252,7 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphDomainDestroy(&sim->dom));
   PetscCall(SphGridDestroy(&sim->grid));
   PetscCall(SphFluidDestroy(&sim->fluid));
+  PetscCall(SphTSDestroy(&sim->ts));
   PetscCall(SphBodyIODestroy(&sim->bodyio));
   PetscCall(SphCouplingDestroy(&sim->coupling));
   PetscCall(SphBodiesDestroy(&sim->bodies));

@@ -218,9 +218,7 @@ PetscErrorCode SphCheckpointRead(SphCheckpoint *ck, SphSim *sim)
     PetscCall(SphH5ReadDataset(fid, dxpl, "body_offset", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.xb, fname));
   }
   for (PetscInt64 i = 0; i < n; i++) {
-    f.rank[i]   = sim->rank;
-    f.rhopre[i] = f.rho[i];
-    for (int d = 0; d < 3; d++) f.vpre[3 * i + d] = f.v[3 * i + d];
+    f.rank[i] = sim->rank;
   }
   PetscCall(PetscFree(ibuf));
   PetscCall(SphParticlesRestoreFields(&sim->ps, &f));

@@ -151,7 +151,7 @@ typedef struct {
 
 typedef struct {
   PetscReal *acc, *drho, *xsph;
-  const PetscReal *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
+  const float *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
   const float     *xf, *yf, *zf; /* coordinates in single precision, one array each, for the filter */
 } SweepOut;
 
@@ -164,7 +164,8 @@ typedef struct {
 static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, PetscInt awo, const SphPairSet *B, const SweepOut *oB, PetscInt b0, PetscInt b1, PetscInt bwo, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
   const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU, NBT = FL & SWEEP_NBT;
-  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict Pb = oB->P, *restrict irb = oB->ir, *restrict mb = B->m;
+  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m;
+  const float *restrict Pb = oB->P, *restrict irb = oB->ir;
   const PetscInt *restrict kb = B->kind;
   PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
   PetscReal mu_max = *mumax;
@@ -358,8 +359,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       out[s].xsph = fl->gscr + 4 * fl->jlcap;
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
-      fl->ir[s][i] = 1.0 / set[s].rho[i];
-      fl->P[s][i]  = set[s].p[i] * fl->ir[s][i] * fl->ir[s][i];
+      const PetscReal ir = 1.0 / set[s].rho[i];
+      fl->ir[s][i] = (float)ir;
+      fl->P[s][i]  = (float)(set[s].p[i] * ir * ir);
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
       fl->xf[s][i] = (float)set[s].x[3 * i];

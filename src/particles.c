@@ -20,8 +20,6 @@ static const SphFieldSpec sph_fields[] = {
   {SPH_FIELD_PRESSURE, 1, PETSC_REAL},
   {SPH_FIELD_MASS,     1, PETSC_REAL},
   {SPH_FIELD_KIND,     1, PETSC_INT },
-  {SPH_FIELD_VELPRE,   3, PETSC_REAL},
-  {SPH_FIELD_RHOPRE,   1, PETSC_REAL},
   /* registered only in scenes with rigid bodies (a scene without them carries no body fields) */
   {SPH_FIELD_BODY,     1, PETSC_INT },
   {SPH_FIELD_BODYOFF,  3, PETSC_REAL},
@@ -95,8 +93,6 @@ PetscErrorCode SphParticlesGetFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
-  PetscCall(DMSwarmGetField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
-  PetscCall(DMSwarmGetField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
   if (ps->with_bodies) {
     PetscCall(DMSwarmGetField(sw, SPH_FIELD_BODY, NULL, NULL, (void **)&f->body));
     PetscCall(DMSwarmGetField(sw, SPH_FIELD_BODYOFF, NULL, NULL, (void **)&f->xb));
@@ -124,8 +120,6 @@ PetscErrorCode SphParticlesRestoreFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
-  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_VELPRE, NULL, NULL, (void **)&f->vpre));
-  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_RHOPRE, NULL, NULL, (void **)&f->rhopre));
   if (ps->with_bodies) {
     PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_BODY, NULL, NULL, (void **)&f->body));
     PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_BODYOFF, NULL, NULL, (void **)&f->xb));

@@ -205,7 +205,7 @@ static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const Sp
   if (em->grid->owner[c] != em->ps->rank) PetscFunctionReturn(0);
   if (em->mode == EMIT_COUNT) { em->nlocal++; PetscFunctionReturn(0); }
   const PetscInt k = em->nlocal++;
-  for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; em->f.vpre[3 * k + d] = 0; }
+  for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; }
   if (sc->nfluid) {
     const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
     em->f.rho[k] = SphFluidHydrostaticDensity(fl, depth);
@@ -214,7 +214,6 @@ static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const Sp
     em->f.rho[k] = fl->rho0;
     em->f.p[k]   = 0;
   }
-  em->f.rhopre[k] = em->f.rho[k];
   em->f.m[k]      = mass;
   em->f.kind[k] = kind;
   em->f.id[k]   = id;

@@ -100,11 +100,20 @@ static inline PetscReal BoundaryDensity(PetscReal rho, PetscReal rho0)
   return rho < rho0 ? rho0 : rho;
 }
 
+PetscErrorCode SphTSDestroy(SphTS *ts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree2(ts->dv, ts->drho));
+  ts->inc_cap = 0;
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 {
   const SphFluid  *fl = &sim->fluid;
   const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
   const PetscReal  h = 0.5 * dt;
+  SphTS           *ts = &sim->ts;
 
   PetscFunctionBeginUser;
   if (!sim->has_fluid) {
@@ -112,18 +121,25 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
     PetscFunctionReturn(0);
   }
   PetscCall(PetscLogEventBegin(SPH_Integrate, 0, 0, 0, 0));
+  if (f->n > ts->inc_cap) {
+    PetscCall(PetscFree2(ts->dv, ts->drho));
+    ts->inc_cap = f->n + f->n / 50 + 64;
+    PetscCall(PetscMalloc2(3 * ts->inc_cap, &ts->dv, ts->inc_cap, &ts->drho));
+  }
   for (PetscInt i = 0; i < f->n; i++) {
     if (!SphBoundaryIntegratesDensity(&sim->boundary, f->kind[i])) continue; /* read from the water at each evaluation */
-    f->rhopre[i] = f->rho[i];
-    f->rho[i] += h * dr[i];
+    const PetscReal rho = f->rho[i];
+    f->rho[i] = rho + (PetscReal)(float)(h * dr[i]);
     if (f->kind[i] == SPH_KIND_FLUID) {
       for (int d = 0; d < 3; d++) {
-        const PetscInt k = 3 * i + d;
-        f->vpre[k] = f->v[k];
+        const PetscInt k  = 3 * i + d;
+        const float    dv = (float)(h * (a[k] + g[d]));
+        ts->dv[k] = dv;
         f->x[k] += h * (f->v[k] + xs[k]);
-        f->v[k] += h * (a[k] + g[d]);
+        f->v[k] += (PetscReal)dv;
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    ts->drho[i] = (float)(f->rho[i] - rho); /* exact for water; a clamped wall's within float rounding of it */
     f->p[i] = SphFluidPressure(fl, f->rho[i]);
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
@@ -154,13 +170,13 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
   for (PetscInt i = 0; i < f->n; i++) {
     if (!SphBoundaryIntegratesDensity(&sim->boundary, f->kind[i])) continue;
     const PetscReal e = -dr[i] / f->rho[i] * dt;
-    f->rho[i] = f->rhopre[i] * (2.0 - e) / (2.0 + e);
+    f->rho[i] = (f->rho[i] - (PetscReal)sim->ts.drho[i]) * (2.0 - e) / (2.0 + e);
     if (f->kind[i] == SPH_KIND_FLUID) {
       PetscReal a2 = 0;
       for (int d = 0; d < 3; d++) {
         const PetscInt  k  = 3 * i + d;
         const PetscReal ad = a[k] + g[d];
-        f->v[k] = f->vpre[k] + dt * ad;
+        f->v[k] = (f->v[k] - (PetscReal)sim->ts.dv[k]) + dt * ad;
         f->x[k] += h * (f->v[k] + xs[k]);
         a2 += ad * ad;
       }

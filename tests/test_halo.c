@@ -125,10 +125,9 @@ int main(int argc, char **argv)
   for (PetscInt k = 0; k < f.n; k++) {
     const PetscInt64 i = f.id[k];
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = TestUniform(i, 6 + d) - 0.5;
-    f.rho[k]    = 1000.0 + 10.0 * TestUniform(i, 4);
-    f.rhopre[k] = f.rho[k];
-    f.p[k]      = SphFluidPressure(&fl, f.rho[k]);
-    f.m[k]      = 0.064 * (1.0 + 0.1 * TestUniform(i, 5));
+    f.rho[k] = 1000.0 + 10.0 * TestUniform(i, 4);
+    f.p[k]   = SphFluidPressure(&fl, f.rho[k]);
+    f.m[k]   = 0.064 * (1.0 + 0.1 * TestUniform(i, 5));
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 

@@ -13,7 +13,8 @@
    (with -sph_boundary_tension false: each p/rho^2 of a fluid-boundary pair taken as max(., 0)),
    summed over every j within 2h except when neither i nor j is fluid. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
-   particles; they must agree within 1e-10 of the largest value. The pair count summed over ranks
+   particles (with p/rho^2 rounded to single precision, as the sweep holds it); they must agree
+   within 1e-10 of the largest value. The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
@@ -64,10 +65,9 @@ int main(int argc, char **argv)
   for (PetscInt k = 0; k < f.n; k++) {
     const PetscInt64 i = f.id[k];
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = f.x[3 * k + d];
-    f.rho[k]    = 1.0 + 0.2 * TestUniform(i, 4);
-    f.rhopre[k] = f.rho[k];
-    f.p[k]      = pconst * (2.0 * TestUniform(i, 6) - 0.8); /* 40 % in tension */
-    f.m[k]      = 1.0 + 0.1 * TestUniform(i, 5);
+    f.rho[k] = 1.0 + 0.2 * TestUniform(i, 4);
+    f.p[k]   = pconst * (2.0 * TestUniform(i, 6) - 0.8); /* 40 % in tension */
+    f.m[k]   = 1.0 + 0.1 * TestUniform(i, 5);
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 
@@ -87,7 +87,9 @@ int main(int argc, char **argv)
     PetscCall(PetscCalloc2(f.n, &dr, 3 * f.n, &ac));
     for (PetscInt i = 0; i < f.n; i++) {
       const PetscInt64 a = f.id[i];
-      const PetscReal  Pa = G.p[a] / (G.rho[a] * G.rho[a]);
+      /* p/rho^2 rounded to single precision as the sweep keeps it (fluid.h), so that this
+         comparison tests the pair set and the pair terms to 1e-10, not that rounding */
+      const PetscReal  Pa = (float)(G.p[a] * (1.0 / G.rho[a]) * (1.0 / G.rho[a]));
       for (PetscInt64 b = 0; b < N; b++) {
         if (b == a) continue;
         const PetscReal dx = G.x[3 * a] - G.x[3 * b], dy = G.x[3 * a + 1] - G.x[3 * b + 1], dz = G.x[3 * a + 2] - G.x[3 * b + 2];
@@ -96,7 +98,7 @@ int main(int argc, char **argv)
         if (G.kind[a] != SPH_KIND_FLUID && G.kind[b] != SPH_KIND_FLUID) continue;
         const PetscReal F = SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
         const PetscReal vdr = (G.v[3 * a] - G.v[3 * b]) * dx + (G.v[3 * a + 1] - G.v[3 * b + 1]) * dy + (G.v[3 * a + 2] - G.v[3 * b + 2]) * dz;
-        const PetscReal Pb = G.p[b] / (G.rho[b] * G.rho[b]);
+        const PetscReal Pb = (float)(G.p[b] * (1.0 / G.rho[b]) * (1.0 / G.rho[b]));
         const PetscBool mixed = (PetscBool)(G.kind[a] != SPH_KIND_FLUID || G.kind[b] != SPH_KIND_FLUID);
         const PetscReal pij = (mixed && !fl.btension) ? PetscMax(Pa, 0.0) + PetscMax(Pb, 0.0) : Pa + Pb;
         if (mixed && (Pa < 0 || Pb < 0)) loc[5] += 1; /* pairs where the option matters */

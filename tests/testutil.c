@@ -95,9 +95,8 @@ PetscErrorCode TestCreateRandomParticles(SphParticles *ps, PetscInt N, const Pet
   for (PetscInt64 i = 0; i < N; i++) {
     if (i % ps->size != ps->rank) continue;
     for (int d = 0; d < 3; d++) {
-      f.x[3 * k + d]    = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
-      f.v[3 * k + d]    = 0;
-      f.vpre[3 * k + d] = 0;
+      f.x[3 * k + d] = lo[d] + (hi[d] - lo[d]) * TestUniform(i, d);
+      f.v[3 * k + d] = 0;
     }
     f.kind[k] = TestKindOf(i);
     f.id[k]   = i;

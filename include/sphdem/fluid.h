@@ -44,7 +44,9 @@ typedef struct {
      a pair goes to a small scratch of one run of cells (gscr) that nobody reads. */
   PetscReal       *acc[2], *drho[2], *xsph[2];
   PetscReal       *gscr;
-  PetscReal       *P[2], *ir[2];  /* p / rho^2 and 1 / rho, per sweep */
+  /* p / rho^2 and 1 / rho, per sweep, in single precision: inputs of the pair terms (evaluated in
+     double), rounded alike on a particle's owner and on every rank that holds it as a ghost */
+  float           *P[2], *ir[2];
   float           *xf[2], *yf[2], *zf[2]; /* single-precision coordinates for the distance filter */
   PetscInt         cap[2];
   PetscInt        *jl, jlcap; /* neighbour-list scratch of the sweep */

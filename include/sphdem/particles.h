@@ -17,8 +17,6 @@ PETSC_EXTERN const char *const SphKindNames[];
 #define SPH_FIELD_PRESSURE "pressure" /* Pa             */
 #define SPH_FIELD_MASS     "mass"     /* kg             */
 #define SPH_FIELD_KIND     "kind"     /* SphKind        */
-#define SPH_FIELD_VELPRE   "vel_pre"  /* [n][3] integrator: velocity at the start of the step */
-#define SPH_FIELD_RHOPRE   "rho_pre"  /* integrator: density at the start of the step */
 /* Scenes with rigid bodies only: */
 #define SPH_FIELD_BODY     "body"        /* body index of a surface particle, -1 for the others */
 #define SPH_FIELD_BODYOFF  "body_offset" /* [n][3] m: body-frame offset of a surface particle from the centre of mass */
@@ -35,8 +33,6 @@ typedef struct {
   PetscInt   *kind;
   PetscInt64 *id;
   PetscInt   *rank;
-  PetscReal  *vpre;   /* [n][3] */
-  PetscReal  *rhopre;
   PetscInt   *body;   /* NULL in a scene without bodies */
   PetscReal  *xb;     /* [n][3], NULL in a scene without bodies */
 } SphFields;

@@ -4,7 +4,10 @@
    step) or an adaptive step from the acoustic, viscous and force limits with -ts_cfl, and a monitor.
    Scheme: symplectic midpoint (two force evaluations per step, as DualSPHysics' Symplectic):
      predictor  x' = x + dt/2 (v + xsph), v' = v + dt/2 a, rho' = rho + dt/2 drho
-     corrector  v1 = v + dt a', x1 = x' + dt/2 (v1 + xsph'), rho1 = rho (2 - e)/(2 + e), e = -drho'/rho' dt */
+     corrector  v1 = v + dt a', x1 = x' + dt/2 (v1 + xsph'), rho1 = rho (2 - e)/(2 + e), e = -drho'/rho' dt
+   The corrector needs v and rho of the step's start. They are not kept: the predictor's increments
+   are, in single precision, and the predictor applies them as rounded, so v = v' - dv and
+   rho = rho' - drho hold to the double's rounding (16 B per particle where the start state took 32). */
 #include <petscsys.h>
 
 typedef struct {
@@ -25,6 +28,11 @@ typedef struct {
   PetscBool stopped_walltime; /* the loop stopped at -ts_max_walltime (checkpoint.h) */
   PetscLogDouble wall0, wall_run;
   PetscLogDouble particle_steps, pairs;
+  /* the predictor's increments, owned particles, live from the predictor to the corrector only
+     (never migrated, so not DMSwarm fields) */
+  float    *dv;  /* [n][3] dt/2 (a + g) of fluid particles */
+  float    *drho; /* rho' - rho of particles that integrate their density */
+  PetscInt  inc_cap;
 } SphTS;
 
 struct _n_SphSim;
@@ -32,4 +40,5 @@ PETSC_EXTERN PetscErrorCode SphTSSetFromOptions(SphTS *, MPI_Comm);
 PETSC_EXTERN PetscErrorCode SphTSView(SphTS *, PetscViewer);
 /* Run the loop until max_time or max_steps; outputs and monitors on the way. */
 PETSC_EXTERN PetscErrorCode SphTSSolve(SphTS *, struct _n_SphSim *);
+PETSC_EXTERN PetscErrorCode SphTSDestroy(SphTS *);
 #endif
