@@ -61,6 +61,8 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscCall(PetscFree(b->rep_ft));
   PetscCall(PetscFree(b->gxs));
   b->gxscap = 0;
+  PetscCall(PetscFree7(b->cx, b->cy, b->cz, b->cj, b->cl, b->cset, b->cmk));
+  b->ccap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -171,30 +173,66 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
   PetscCall(SphHaloBcastVec3(h, xs, bd->gxs));
   xsb[0] = xs;
   xsb[1] = bd->gxs;
-  for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
-    PetscInt       ib = i0;
-    while (ib < i1 && kind[ib] == SPH_KIND_FLUID) ib++; /* the fluid comes first in a cell */
-    for (PetscInt i = ib; i < i1; i++) {
-      if (kind[i] == SPH_KIND_SURFACE || bd->extrap[kind[i]]) continue; /* only what integrates continuity */
-      const PetscReal *xi = &set[0].x[3 * i];
-      PetscReal        d = 0;
+  {
+    /* scratch for the water of 27 cells */
+    PetscInt maxc = 1;
+    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+    if (27 * maxc > bd->ccap) {
+      PetscCall(PetscFree7(bd->cx, bd->cy, bd->cz, bd->cj, bd->cl, bd->cset, bd->cmk));
+      bd->ccap = 27 * maxc + 64;
+      PetscCall(PetscMalloc7(bd->ccap, &bd->cx, bd->ccap, &bd->cy, bd->ccap, &bd->cz, bd->ccap, &bd->cj, bd->ccap, &bd->cl, bd->ccap, &bd->cset, bd->ccap, &bd->cmk));
+    }
+  }
+  {
+    /* Per owned cell with boundary particles that integrate continuity: list the water of its 27
+       cells once, then per boundary particle a single-precision filter over that list (the
+       sweep's coordinates, fluid.h) and the exact test in double, so the pairs are those within
+       2h. A wall cell with no water in reach costs one pass over its neighbours' cell ranges. */
+    const float s2f = (float)(s2 * (1.0 + 1e-4));
+    float *restrict cx = bd->cx, *restrict cy = bd->cy, *restrict cz = bd->cz;
+    PetscInt *restrict cj = bd->cj, *restrict cl = bd->cl;
+    int *restrict cset = bd->cset, *restrict cmk = bd->cmk;
+    for (PetscInt a = 0; a < g->nactive_owned; a++) {
+      const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
+      PetscInt       ib = i0, nc = 0, any = 0;
+      while (ib < i1 && kind[ib] == SPH_KIND_FLUID) ib++; /* the fluid comes first in a cell */
+      for (PetscInt i = ib; i < i1; i++) any |= !(kind[i] == SPH_KIND_SURFACE || bd->extrap[kind[i]]);
+      if (!any) continue;
       for (int n = 0; n < 27; n++) {
         const PetscInt    cb = c + g->full[n];
         const int         sb = g->owner[cb] == g->rank ? 0 : 1;
-        const SphPairSet *B  = &set[sb];
-        const PetscReal  *X = xsb[sb];
+        const PetscInt   *kb = set[sb].kind;
+        const float      *xf = fl->xf[sb], *yf = fl->yf[sb], *zf = fl->zf[sb];
         const PetscInt    j1 = g->start[cb] + g->count[cb];
-        for (PetscInt j = g->start[cb]; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) {
-          const PetscReal dx = xi[0] - B->x[3 * j], dy = xi[1] - B->x[3 * j + 1], dz = xi[2] - B->x[3 * j + 2];
-          const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+        for (PetscInt j = g->start[cb]; j < j1 && kb[j] == SPH_KIND_FLUID; j++) {
+          cx[nc] = xf[j]; cy[nc] = yf[j]; cz[nc] = zf[j]; cj[nc] = j; cset[nc] = sb; nc++;
+        }
+      }
+      if (!nc) continue;
+      for (PetscInt i = ib; i < i1; i++) {
+        if (kind[i] == SPH_KIND_SURFACE || bd->extrap[kind[i]]) continue; /* only what integrates continuity */
+        const PetscReal *xi = &set[0].x[3 * i];
+        const float      xif = fl->xf[0][i], yif = fl->yf[0][i], zif = fl->zf[0][i];
+        PetscReal        d = 0;
+        PetscInt         nl = 0;
+        for (PetscInt k = 0; k < nc; k++) {
+          const float dx = xif - cx[k], dy = yif - cy[k], dz = zif - cz[k];
+          cmk[k] = (dx * dx + dy * dy + dz * dz) < s2f;
+        }
+        for (PetscInt k = 0; k < nc; k++) { cl[nl] = k; nl += cmk[k]; }
+        for (PetscInt l = 0; l < nl; l++) {
+          const PetscInt    k = cl[l], j = cj[k];
+          const SphPairSet *B = &set[cset[k]];
+          const PetscReal  *X = xsb[cset[k]];
+          const PetscReal   dx = xi[0] - B->x[3 * j], dy = xi[1] - B->x[3 * j + 1], dz = xi[2] - B->x[3 * j + 2];
+          const PetscReal   r2 = dx * dx + dy * dy + dz * dz;
           if (r2 >= s2) continue;
           /* eq. 4 with v_j + dv_j for the water: the extra part, -m_j dv_j . (x_b - x_j) F */
           d -= B->m[j] * (X[3 * j] * dx + X[3 * j + 1] * dy + X[3 * j + 2] * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
           npairs++;
         }
+        drho[i] += d;
       }
-      drho[i] += d;
     }
   }
   PetscCall(PetscLogFlops(15.0 * npairs));

@@ -42,6 +42,12 @@ typedef struct {
   PetscBool       xsph_on;   /* ... and it runs: water with XSPH and some dynamic boundary */
   PetscReal      *gxs;       /* [3 gxscap] the ghosts' XSPH corrections */
   PetscInt        gxscap;
+  /* the XSPH pass's scratch: the water of one cell's 27 neighbours, single-precision coordinates
+     for the filter and (set, index) of each, and the filter's mask and list */
+  float          *cx, *cy, *cz;
+  PetscInt       *cj, *cl;
+  int            *cset, *cmk;
+  PetscInt        ccap;
   PetscBool       extrap[4]; /* per SphKind: pressure extrapolated from the water (else continuity) */
   PetscBool       active;    /* some boundary particle of this scene is extrapolated */
   PetscReal      *acc;       /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
