@@ -7,6 +7,14 @@ TARGET_PS = 140000.0   # DualSPHysics 5.4, setting (b), 2 cores (shared/bench/RE
 TARGET_MEM = 250.0     # bytes per particle (issue 2)
 
 
+def parse_memory(path):
+    """(particles, MB above start-up) of a run's summary."""
+    txt = open(path).read()
+    n = int(re.search(r"Scene: .*\((\d+) in all\)", txt).group(1))
+    m = re.search(r"Memory: peak resident [\d.]+ MB over all ranks \(\d+ bytes/particle\); ([\d.]+) MB above start-up", txt)
+    return n, float(m.group(1))
+
+
 def parse(path):
     txt = open(path).read()
     r = {}
@@ -57,12 +65,23 @@ def main():
         k = args.index("--png")
         png = args[k + 1]
         del args[k:k + 2]
+    fixed = None
+    if "--fixed" in args:
+        k = args.index("--fixed")
+        fixed = [parse_memory(p) for p in args[k + 1:k + 3]]
+        del args[k:k + 3]
     runs = [parse(p) for p in args]
     for np_, r in zip((1, 2), runs):
         print(f"--- {np_} rank(s): {r['N']} particles, {r['steps']} steps, {r['wall']:.2f} s in the loop")
         print(f"  particle-steps/s      {r['ps']:12.4g}   (per force evaluation {2 * r['ps']:.4g})")
         print(f"  pair interactions/s   {r['pairs']:12.4g}   ({r['pairs'] / r['ps'] / 2:.1f} pairs per particle per evaluation, each pair once)")
         print(f"  peak memory           {r['mem_tot']:8.1f} MB total = {r['bpp_tot']} B/particle; above start-up {r['mem_run']:.1f} MB = {r['bpp_run']} B/particle")
+        if fixed:
+            nf, mf = fixed[np_ - 1]
+            # MB here is 1024 kB (the run summary's unit)
+            per = (r["mem_run"] - mf) * 1048576.0 / max(r["N"] - nf, 1)
+            print(f"  of which fixed        {mf:8.1f} MB (the same case with {nf} particles: code and buffers that do not grow with the particles)"
+                  f"; beyond it {per:.0f} B/particle")
         loop = r["wall"]
         print("  share of the loop time per phase (max over ranks):")
         for k, t in sorted(r["events"].items(), key=lambda kv: -kv[1]):
