@@ -139,7 +139,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
         f->v[k] += (PetscReal)dv;
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
-    ts->drho[i] = (float)(f->rho[i] - rho); /* exact for water; a clamped wall's within float rounding of it */
+    ts->drho[i] = (float)(f->rho[i] - rho); /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
     f->p[i] = SphFluidPressure(fl, f->rho[i]);
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
