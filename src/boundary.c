@@ -175,8 +175,7 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
   xsb[1] = bd->gxs;
   {
     /* scratch for the water of 27 cells */
-    PetscInt maxc = 1;
-    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+    const PetscInt maxc = SphGridMaxCellCount(g);
     if (27 * maxc > bd->ccap) {
       PetscCall(PetscFree7(bd->cx, bd->cy, bd->cz, bd->cj, bd->cl, bd->cset, bd->cmk));
       bd->ccap = 27 * maxc + 64;

@@ -335,8 +335,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   PetscCall(PetscLogEventBegin(SPH_FluidPairs, 0, 0, 0, 0));
   {
     /* neighbour-list scratch and the ghosts' discarded rates: the longest run of 3 cells */
-    PetscInt maxc = 1;
-    for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+    const PetscInt maxc = SphGridMaxCellCount(g);
     if (3 * maxc > fl->jlcap) {
       PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
       fl->jlcap = 3 * maxc + 64;

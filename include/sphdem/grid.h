@@ -49,6 +49,13 @@ static inline PetscInt SphGridCellOf(const SphGrid *g, const PetscReal x[3])
 
 /* Clear the cell lists of the previous step. */
 PETSC_EXTERN PetscErrorCode SphGridClearLists(SphGrid *);
+/* The most particles in one active cell (owned or ghost), at least 1: sizes the sweeps' scratch. */
+static inline PetscInt SphGridMaxCellCount(const SphGrid *g)
+{
+  PetscInt maxc = 1;
+  for (PetscInt a = 0; a < g->nactive; a++) maxc = PetscMax(maxc, g->count[g->active[a]]);
+  return maxc;
+}
 /* Record the cell ranges of a set sorted by cell: cell[i] for i < n, in runs. */
 PETSC_EXTERN PetscErrorCode SphGridAddSortedSet(SphGrid *, PetscInt n, const PetscInt cell[], PetscBool owned);
 #endif
