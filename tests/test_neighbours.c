@@ -7,14 +7,16 @@
    either sign (so that -sph_boundary_tension false, which bounds p/rho^2 below by 0 in pairs of a
    fluid and a boundary particle, has pairs to act on). The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
    SphHaloUpdate, SphFluidComputeRates on {owned, ghosts}, with the laminar viscosity, artificial
-   viscosity, XSPH and density diffusion all off, so that
+   viscosity and density diffusion off and XSPH on (eps = 0.5), so that
      drho_i = sum_j m_j (x_i - x_j).(v_i - v_j) F(r_ij),
      acc_i  = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) (x_i - x_j) F(r_ij)
    (with -sph_boundary_tension false: each p/rho^2 of a fluid-boundary pair taken as max(., 0)),
-   summed over every j within 2h except when neither i nor j is fluid. Every particle is gathered to
+   summed over every j within 2h except when neither i nor j is fluid, and for fluid i (eq. 7)
+     xsph_i = eps sum_j m_j 2 / (rho_i + rho_j) (v_j - v_i) W(r_ij) over fluid j. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
    particles (with p/rho^2 rounded to single precision, as the sweep holds it); they must agree
-   within 1e-10 of the largest value. The pair count summed over ranks
+   within 1e-10 of the largest value; the XSPH correction, which the sweep sums in single precision
+   (fluid.h), within 1e-5 of its largest value. The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
@@ -42,7 +44,7 @@ int main(int argc, char **argv)
   TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
   PetscInt        N = 3000;
-  PetscReal       loc[6] = {0, 0, 0, 0, 0, 0}, glob[5], support2, errdr = 0, erracc = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
+  PetscReal       loc[7] = {0, 0, 0, 0, 0, 0, 0}, glob[7], support2, errdr = 0, erracc = 0, errxs = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
   PetscLogDouble  pl[4], pg[4];
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, "Pair sweep against brute force on 1-3 ranks"));
@@ -56,7 +58,7 @@ int main(int argc, char **argv)
   PetscCall(SphFluidSetFromOptions(&fl, comm));
   fl.nu    = 0;
   fl.alpha = 0;
-  fl.eps   = 0;
+  fl.eps   = 0.5;
   fl.dd    = SPH_DIFFUSION_NONE;
   PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
@@ -83,8 +85,8 @@ int main(int argc, char **argv)
   PetscCall(TestGatherAll(comm, &f, N, &G));
   support2 = fl.kernel.support * fl.kernel.support;
   {
-    PetscReal *dr, *ac, maxdr = 0, maxac = 0, mx[2], MX[2];
-    PetscCall(PetscCalloc2(f.n, &dr, 3 * f.n, &ac));
+    PetscReal *dr, *ac, *xs, maxdr = 0, maxac = 0, maxxs = 0, mx[3], MX[3];
+    PetscCall(PetscCalloc3(f.n, &dr, 3 * f.n, &ac, 3 * f.n, &xs));
     for (PetscInt i = 0; i < f.n; i++) {
       const PetscInt64 a = f.id[i];
       /* p/rho^2 rounded to single precision as the sweep keeps it (fluid.h), so that this
@@ -106,16 +108,23 @@ int main(int argc, char **argv)
         ac[3 * i] -= G.m[b] * pij * dx * F;
         ac[3 * i + 1] -= G.m[b] * pij * dy * F;
         ac[3 * i + 2] -= G.m[b] * pij * dz * F;
+        if (!mixed) {
+          const PetscReal w = fl.eps * G.m[b] * SphKernelW(&fl.kernel, fl.ktype, PetscSqrtReal(r2)) * 2.0 / (G.rho[a] + G.rho[b]);
+          for (int d = 0; d < 3; d++) xs[3 * i + d] += w * (G.v[3 * b + d] - G.v[3 * a + d]);
+        }
         mumax_bf = PetscMax(mumax_bf, PetscAbsReal(fl.h * vdr / (r2 + fl.eta2)));
         if (G.owner[b] != rank) loc[0] += 1;      /* cross-rank: this rank's share */
         else if (b > a) loc[0] += 1;              /* same rank: once */
       }
       maxdr = PetscMax(maxdr, PetscAbsReal(dr[i]));
       for (int d = 0; d < 3; d++) maxac = PetscMax(maxac, PetscAbsReal(ac[3 * i + d]));
+      for (int d = 0; d < 3; d++) maxxs = PetscMax(maxxs, PetscAbsReal(xs[3 * i + d]));
     }
     mx[0] = maxdr;
     mx[1] = maxac;
-    PetscCall(MPIU_Allreduce(mx, MX, 2, MPIU_REAL, MPIU_MAX, comm));
+    mx[2] = maxxs;
+    PetscCall(MPIU_Allreduce(mx, MX, 3, MPIU_REAL, MPIU_MAX, comm));
+    PetscCheck(MX[2] > 0, comm, PETSC_ERR_PLIB, "No XSPH correction anywhere: the XSPH check would test nothing");
     for (PetscInt i = 0; i < f.n; i++) {
       const PetscReal e = PetscAbsReal(fl.drho[0][i] - dr[i]) / MX[0];
       PetscCheck(e <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT " (kind %" PetscInt_FMT "): sweep drho = %.15g, brute force %.15g: error %.3e of the largest |drho| %.6g, tolerance 1e-10", rank, f.id[i], f.kind[i], (double)fl.drho[0][i], (double)dr[i], (double)e, (double)MX[0]);
@@ -125,12 +134,19 @@ int main(int argc, char **argv)
         PetscCheck(ea <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT " (kind %" PetscInt_FMT "): sweep acc[%d] = %.15g, brute force %.15g: error %.3e of the largest |acc| %.6g, tolerance 1e-10", rank, f.id[i], f.kind[i], d, (double)fl.acc[0][3 * i + d], (double)ac[3 * i + d], (double)ea, (double)MX[1]);
         erracc = PetscMax(erracc, ea);
       }
+      if (f.kind[i] != SPH_KIND_FLUID) continue; /* the integrator reads XSPH for the water only */
+      for (int d = 0; d < 3; d++) {
+        const PetscReal ex = PetscAbsReal((PetscReal)fl.xsph[0][3 * i + d] - xs[3 * i + d]) / MX[2];
+        PetscCheck(ex <= 1e-5, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT ": sweep xsph[%d] = %.9g, brute force %.9g: error %.3e of the largest |xsph| %.6g, tolerance 1e-5", rank, f.id[i], d, (double)fl.xsph[0][3 * i + d], (double)xs[3 * i + d], (double)ex, (double)MX[2]);
+        errxs = PetscMax(errxs, ex);
+      }
     }
     loc[1] = errdr;
     loc[2] = erracc;
     loc[3] = MX[0];
     loc[4] = MX[1];
-    PetscCall(PetscFree2(dr, ac));
+    loc[6] = errxs;
+    PetscCall(PetscFree3(dr, ac, xs));
   }
   pl[0] = fl.npairs;
   pl[1] = loc[0];
@@ -138,13 +154,14 @@ int main(int argc, char **argv)
   pl[3] = loc[5];
   PetscCall(MPIU_Allreduce(pl, pg, 4, MPIU_PETSCLOGDOUBLE, MPI_SUM, comm));
   PetscCall(MPIU_Allreduce(loc + 1, glob + 1, 2, MPIU_REAL, MPIU_MAX, comm));
+  PetscCall(MPIU_Allreduce(loc + 6, glob + 6, 1, MPIU_REAL, MPIU_MAX, comm));
   PetscCall(MPIU_Allreduce(&fl.mumax, &mumax_glob, 1, MPIU_REAL, MPIU_MAX, comm));
   PetscCall(MPIU_Allreduce(&mumax_bf, &mumax_bf_glob, 1, MPIU_REAL, MPIU_MAX, comm));
   PetscCheck(pg[0] == pg[1], comm, PETSC_ERR_PLIB, "Pair count: the sweeps found %.0f pairs over all ranks, brute force %.0f (same-rank pairs once, cross-rank pairs twice)", pg[0], pg[1]);
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
   PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: -sph_boundary_tension is not tested", pg[3], pg[1]);
-  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)mumax_glob));
+  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.2e, tolerance 1e-5; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));
