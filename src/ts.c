@@ -20,7 +20,12 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphTSSetFromOptions", ts->guard_density, &ts->guard_density, NULL));
   PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-]", "SphTSSetFromOptions", ts->guard_speed, &ts->guard_speed, NULL));
   PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
+  PetscCall(PetscOptionsReal("-ts_relax_time", "Relaxed start: simulated time the water settles before t = 0, velocity damped, bodies held (0: start from the hydrostatic state as it is) [s]", "SphTSSetFromOptions", ts->relax_time, &ts->relax_time, NULL));
+  ts->relax_damping = 0.1 * ts->relax_time;
+  PetscCall(PetscOptionsReal("-ts_relax_damping", "Relaxed start: e-folding time of the water's velocity (default: -ts_relax_time / 10) [s]", "SphTSSetFromOptions", ts->relax_damping, &ts->relax_damping, NULL));
   PetscOptionsEnd();
+  PetscCheck(ts->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_relax_time must be >= 0 [s] (0: no relaxation), got %g", (double)ts->relax_time);
+  PetscCheck(ts->relax_time == 0 || ts->relax_damping > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_relax_damping must be positive [s], got %g", (double)ts->relax_damping);
   PetscCheck(ts->max_time > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_time must be positive [s], got %g", (double)ts->max_time);
   PetscCheck(ts->max_steps >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_steps must be >= 0, got %" PetscInt_FMT, ts->max_steps);
   PetscCheck(ts->dt_fixed >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt must be positive [s] (or left out for an adaptive step), got %g", (double)ts->dt_fixed);
@@ -39,6 +44,7 @@ PetscErrorCode SphTSView(SphTS *ts, PetscViewer v)
   else PetscCall(PetscViewerASCIIPrintf(v, "Time stepping: symplectic, adaptive dt with CFL %g, to t = %g s", (double)ts->cfl, (double)ts->max_time));
   if (ts->max_steps < PETSC_MAX_INT) PetscCall(PetscViewerASCIIPrintf(v, " or %" PetscInt_FMT " steps", ts->max_steps));
   PetscCall(PetscViewerASCIIPrintf(v, "\n"));
+  if (ts->relax_time > 0) PetscCall(PetscViewerASCIIPrintf(v, "  relaxed start: %g s before t = 0, water velocity damped over %g s, bodies held (-ts_relax_time)\n", (double)ts->relax_time, (double)ts->relax_damping));
   PetscFunctionReturn(0);
 }
 
@@ -78,7 +84,7 @@ static PetscErrorCode MoveBodies(SphSim *sim, SphFields *f, PetscReal dt, PetscB
   SphBodies *bs = &sim->bodies;
 
   PetscFunctionBeginUser;
-  if (!bs->n) PetscFunctionReturn(0);
+  if (!bs->n || sim->ts.relaxing) PetscFunctionReturn(0); /* the relaxed start holds them */
   PetscCall(PetscLogEventBegin(SPH_BodyMotion, 0, 0, 0, 0));
   for (PetscInt k = 0; k < bs->n; k++) {
     const SphBody *b = &bs->b[k];
@@ -248,6 +254,10 @@ static PetscErrorCode Monitor(SphSim *sim, const SphFields *f)
 
   PetscFunctionBeginUser;
   PetscCall(Diagnostics(sim, f, &dg));
+  if (ts->relaxing) { /* not part of the run's record */
+    PetscCall(PetscPrintf(sim->comm, "relax %6" PetscInt_FMT "  t %.5f s  dt %.3e s  vmax %.4f m/s  rho [%.2f, %.2f]\n", ts->step, (double)ts->t, (double)ts->dt, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax));
+    PetscFunctionReturn(0);
+  }
   PetscCall(SphIOWriteDiagnostics(sim->io, &dg));
   PetscCall(PetscTime(&now));
   el = now - ts->wall0;
@@ -274,17 +284,189 @@ static PetscErrorCode WriteOutput(SphSim *sim)
   PetscFunctionReturn(0);
 }
 
+/* One step from t to t + dt (dt <= tend - t): domain update, the two evaluations, the update. The
+   fields are left checked out in f. nbad: fluid particles that failed the guard in this step's
+   corrector; the next step's time-step reduction stops every rank on it. */
+static PetscErrorCode Step(SphTS *ts, SphSim *sim, SphFields *f, PetscReal tend, PetscInt *nbad, PetscInt64 *badid, char why[], size_t whylen)
+{
+  PetscReal amax, dtloc, dtglob;
+
+  PetscFunctionBeginUser;
+  sim->dom.cellpairs = sim->has_fluid && sim->part.measured ? sim->fluid.cellpairs : NULL; /* NULL before the first sweep */
+  PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
+  PetscCall(SphParticlesGetFields(&sim->ps, f));
+  /* first evaluation, at t_n: also sets this step's dt */
+  PetscCall(Rates(sim, f, PETSC_TRUE, 0.0));
+  if (ts->step == 0 && !ts->relaxing) PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
+  PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
+  amax  = 0;
+  dtloc = PETSC_MAX_REAL;
+  if (sim->has_fluid) {
+    for (PetscInt i = 0; i < f->n; i++) {
+      if (f->kind[i] != SPH_KIND_FLUID) continue;
+      const PetscReal *a = &sim->fluid.acc[0][3 * i];
+      const PetscReal  ax = a[0] + sim->fluid.g[0], ay = a[1] + sim->fluid.g[1], az = a[2] + sim->fluid.g[2];
+      amax = PetscMax(amax, ax * ax + ay * ay + az * az);
+    }
+    dtloc = SphFluidStableDt(&sim->fluid, PetscSqrtReal(amax), sim->fluid.mumax, ts->cfl);
+  }
+  /* the contact springs: the same on every rank (replicated bodies) */
+  if (sim->bodies.n) {
+    PetscReal dtc;
+    PetscCall(SphCouplingStableDt(&sim->coupling, &sim->bodies, ts->contact_steps, ts->dt_fixed > 0 ? ts->dt_fixed : dtloc, &dtc));
+    dtloc = PetscMin(dtloc, dtc);
+  }
+  if (*nbad) dtloc = -1; /* a broken state from the last step: every rank stops below */
+  PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, sim->comm));
+  PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
+  if (dtglob < 0) {
+    if (*nbad) PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) failed the guard at step %" PetscInt_FMT ", t = %g s%s; first: particle %lld, %s\n", sim->rank, *nbad, ts->step, (double)ts->t, ts->relaxing ? " of the relaxed start" : "", (long long)*badid, why));
+    PetscCall(SphParticlesRestoreFields(&sim->ps, f));
+    /* every rank is here (the flag travelled in the time-step reduction): write the state for
+       inspection (the regular output before it is the last good state), then stop */
+    PetscCall(WriteOutput(sim));
+    PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
+    PetscCall(SphBodyIOFlush(&sim->bodyio));
+    SETERRQ(sim->comm, PETSC_ERR_NOT_CONVERGED, "The run failed its guard at step %" PetscInt_FMT ", t = %g s%s (the particle and the reason are above; the failed state is the last particle file): reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t, ts->relaxing ? " of the relaxed start (-ts_relax_time)" : "");
+  }
+  ts->dt_stable = dtglob;
+  if (ts->dt_fixed > 0) {
+    ts->dt = ts->dt_fixed;
+    if (ts->dt > ts->dt_stable / ts->cfl) {
+      PetscCall(SphParticlesRestoreFields(&sim->ps, f));
+      char what[128] = "acoustic, force and viscous limits at CFL 1";
+      if (sim->bodies.n) PetscCall(PetscSNPrintf(what, sizeof(what), "acoustic, force, viscous limits at CFL 1 and contact duration / %g", (double)(ts->contact_steps * ts->cfl)));
+      SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (%s) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), what, ts->step);
+    }
+    if (ts->dt > ts->dt_stable && !ts->warned_dt) {
+      PetscCall(PetscPrintf(sim->comm, "Warning: -ts_dt %g s exceeds the CFL %g step %g s at step %" PetscInt_FMT "\n", (double)ts->dt, (double)ts->cfl, (double)ts->dt_stable, ts->step));
+      ts->warned_dt = PETSC_TRUE;
+    }
+  } else ts->dt = dtglob;
+  if (ts->t + ts->dt > tend) ts->dt = PetscMax(tend - ts->t, 1e-3 * ts->dt);
+  PetscCall(Predictor(sim, f, ts->dt));
+  PetscCall(Rates(sim, f, PETSC_FALSE, 0.5 * ts->dt));
+  PetscCall(Corrector(sim, f, ts->dt, &amax, nbad, badid, why, whylen));
+  if (sim->bodies.n) PetscCall(SphCouplingCommit(&sim->coupling));
+  ts->t += ts->dt;
+  ts->step++;
+  ts->particle_steps += (PetscLogDouble)f->n;
+  ts->pairs += sim->fluid.npairs; /* the two sweeps of a step have nearly the same pairs */
+  PetscFunctionReturn(0);
+}
+
+/* The water's mean height against gravity, sum m (-g.x) / (|g| sum m) [m]. */
+static PetscErrorCode WaterMeanHeight(SphSim *sim, const SphFields *f, PetscReal *zbar)
+{
+  const PetscReal *g = sim->fluid.g;
+  PetscReal        s[2] = {0, 0}, S[2];
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < f->n; i++) {
+    if (f->kind[i] != SPH_KIND_FLUID) continue;
+    s[0] -= f->m[i] * (g[0] * f->x[3 * i] + g[1] * f->x[3 * i + 1] + g[2] * f->x[3 * i + 2]);
+    s[1] += f->m[i];
+  }
+  PetscCall(MPIU_Allreduce(s, S, 2, MPIU_REAL, MPI_SUM, sim->comm));
+  *zbar = S[1] > 0 && sim->fluid.gmag > 0 ? S[0] / (S[1] * sim->fluid.gmag) : 0;
+  PetscFunctionReturn(0);
+}
+
+/* The relaxed start (ts.h): from the hydrostatic state, steps to relax_time with the water's
+   velocity damped by exp(-dt / relax_damping) each step and every body held where it is (its
+   particles at rest), then the water's velocities are zeroed and time and step start at 0.
+   It is meant for water at rest: water that falls (a dam break's column) is refused, by its mean
+   height, which settling next to walls lowers by a tiny fraction of dp. */
+static PetscErrorCode Relax(SphTS *ts, SphSim *sim)
+{
+  SphFields  f;
+  SphBodies *bs = &sim->bodies;
+  PetscReal *vw = NULL, loc, glob, z0, z1;
+  const PetscReal dzmax = 0.1 * sim->fluid.dp;
+  PetscInt   nbad = 0;
+  PetscInt64 badid = -1;
+  char       why[256] = "";
+
+  PetscFunctionBeginUser;
+  if (ts->relax_time <= 0 || !sim->has_fluid) PetscFunctionReturn(0);
+  ts->relaxing = PETSC_TRUE;
+  ts->t        = 0;
+  ts->step     = 0;
+  /* hold the bodies: at rest, so that their particles are still walls to the water (restored below) */
+  if (bs->n) PetscCall(PetscMalloc1(9 * bs->n, &vw));
+  for (PetscInt k = 0; k < bs->n; k++) {
+    SphBody *b = &bs->b[k];
+    for (int d = 0; d < 3; d++) {
+      vw[9 * k + d]     = b->v[d];
+      vw[9 * k + 3 + d] = b->w[d];
+      vw[9 * k + 6 + d] = b->L[d];
+      b->v[d] = b->w[d] = b->L[d] = 0;
+    }
+  }
+  PetscCall(PetscPrintf(sim->comm, "Relaxed start: %g s, water velocity damped over %g s, bodies held\n", (double)ts->relax_time, (double)ts->relax_damping));
+  PetscCall(SphParticlesGetFields(&sim->ps, &f));
+  PetscCall(WaterMeanHeight(sim, &f, &z0));
+  PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+  z1 = z0;
+  while (ts->t < ts->relax_time * (1 - 1e-12)) {
+    PetscCall(Step(ts, sim, &f, ts->relax_time, &nbad, &badid, why, sizeof(why)));
+    {
+      const PetscReal fac = PetscExpReal(-ts->dt / ts->relax_damping);
+      for (PetscInt i = 0; i < f.n; i++)
+        if (f.kind[i] == SPH_KIND_FLUID)
+          for (int d = 0; d < 3; d++) f.v[3 * i + d] *= fac;
+    }
+    if (ts->monitor && ts->step % ts->monitor == 0) PetscCall(Monitor(sim, &f));
+    if (ts->step % 20 == 0 || ts->t >= ts->relax_time * (1 - 1e-12)) PetscCall(WaterMeanHeight(sim, &f, &z1));
+    PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+    PetscCheck(z0 - z1 <= dzmax, sim->comm, PETSC_ERR_ARG_WRONGSTATE, "-ts_relax_time: the water is not at rest: its mean height fell by %g m (more than dp/10) by t = %g s of the relaxed start. It is for water that starts at rest (a tank, a body in still water), not a collapsing column: leave -ts_relax_time out", (double)(z0 - z1), (double)ts->t);
+  }
+  PetscCheck(!nbad, sim->comm, PETSC_ERR_NOT_CONVERGED, "The relaxed start failed its guard in its last step, t = %g s (particle %lld, %s): reduce -ts_cfl or -ts_relax_damping", (double)ts->t, (long long)badid, why);
+  /* the clock starts here, from rest */
+  PetscCall(SphParticlesGetFields(&sim->ps, &f));
+  loc = 0;
+  for (PetscInt i = 0; i < f.n; i++) {
+    if (f.kind[i] != SPH_KIND_FLUID) continue;
+    PetscReal *v = &f.v[3 * i];
+    loc = PetscMax(loc, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    v[0] = v[1] = v[2] = 0;
+  }
+  for (PetscInt k = 0; k < bs->n; k++) {
+    SphBody *b = &bs->b[k];
+    for (int d = 0; d < 3; d++) {
+      b->v[d] = vw[9 * k + d];
+      b->w[d] = vw[9 * k + 3 + d];
+      b->L[d] = vw[9 * k + 6 + d];
+    }
+  }
+  PetscCall(PetscFree(vw));
+  PetscCall(SphBodiesPlaceParticles(bs, &f));
+  PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
+  PetscCall(MPIU_Allreduce(&loc, &glob, 1, MPIU_REAL, MPIU_MAX, sim->comm));
+  ts->relax_vmax  = PetscSqrtReal(glob);
+  ts->relax_steps = ts->step;
+  PetscCall(PetscPrintf(sim->comm, "Relaxed start done: %" PetscInt_FMT " steps; the water's mean height moved by %.3g dp; its largest speed %.3g m/s at the end, then set to 0; t = 0 from here\n", ts->relax_steps, (double)((z1 - z0) / sim->fluid.dp), (double)ts->relax_vmax));
+  ts->relaxing       = PETSC_FALSE;
+  ts->t              = 0;
+  ts->step           = 0;
+  ts->particle_steps = 0;
+  ts->pairs          = 0;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
 {
   SphFields  f;
   PetscBool  due;
-  PetscReal  amax, dtloc, dtglob, last_out = -1;
+  PetscReal  last_out = -1;
   PetscInt   nbad = 0, N;
   PetscInt64 badid = -1;
   char       why[256] = "";
 
   PetscFunctionBeginUser;
   if (!sim->ckpt.restarting) { /* else SphCheckpointRead set them */
+    PetscCall(PetscTime(&ts->wall0));
+    PetscCall(Relax(ts, sim));
     ts->t    = 0;
     ts->step = 0;
   }
@@ -294,68 +476,9 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
   PetscCall(SphIOOutputDue(sim->io, ts->t, &due));
   if (due) { PetscCall(WriteOutput(sim)); last_out = ts->t; }
   while (ts->t < ts->max_time * (1 - 1e-12) && ts->step < ts->max_steps) {
-    sim->dom.cellpairs = sim->has_fluid && sim->part.measured ? sim->fluid.cellpairs : NULL; /* NULL before the first sweep */
-    PetscCall(SphDomainUpdate(&sim->dom, &sim->ps, &sim->grid, &sim->part, &sim->halo, ts->step));
-    PetscCall(SphParticlesGetFields(&sim->ps, &f));
-    /* first evaluation, at t_n: also sets this step's dt */
-    PetscCall(Rates(sim, &f, PETSC_TRUE, 0.0));
-    if (ts->step == 0) PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
-    PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
-    amax  = 0;
-    dtloc = PETSC_MAX_REAL;
-    if (sim->has_fluid) {
-      for (PetscInt i = 0; i < f.n; i++) {
-        if (f.kind[i] != SPH_KIND_FLUID) continue;
-        const PetscReal *a = &sim->fluid.acc[0][3 * i];
-        const PetscReal  ax = a[0] + sim->fluid.g[0], ay = a[1] + sim->fluid.g[1], az = a[2] + sim->fluid.g[2];
-        amax = PetscMax(amax, ax * ax + ay * ay + az * az);
-      }
-      dtloc = SphFluidStableDt(&sim->fluid, PetscSqrtReal(amax), sim->fluid.mumax, ts->cfl);
-    }
-    /* the contact springs: the same on every rank (replicated bodies) */
-    if (sim->bodies.n) {
-      PetscReal dtc;
-      PetscCall(SphCouplingStableDt(&sim->coupling, &sim->bodies, ts->contact_steps, ts->dt_fixed > 0 ? ts->dt_fixed : dtloc, &dtc));
-      dtloc = PetscMin(dtloc, dtc);
-    }
-    if (nbad) dtloc = -1; /* a broken state from the last step: every rank stops below */
-    PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, sim->comm));
-    PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
-    if (dtglob < 0) {
-      if (nbad) PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) failed the guard at step %" PetscInt_FMT ", t = %g s; first: particle %lld, %s\n", sim->rank, nbad, ts->step, (double)ts->t, (long long)badid, why));
-      PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-      /* every rank is here (the flag travelled in the time-step reduction): write the state for
-         inspection (the regular output before it is the last good state), then stop */
-      PetscCall(WriteOutput(sim));
-      PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_TRUE));
-      PetscCall(SphBodyIOFlush(&sim->bodyio));
-      SETERRQ(sim->comm, PETSC_ERR_NOT_CONVERGED, "The run failed its guard at step %" PetscInt_FMT ", t = %g s (the particle and the reason are above; the failed state is the last particle file): reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t);
-    }
-    ts->dt_stable = dtglob;
-    if (ts->dt_fixed > 0) {
-      ts->dt = ts->dt_fixed;
-      if (ts->dt > ts->dt_stable / ts->cfl) {
-        PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-        char what[128] = "acoustic, force and viscous limits at CFL 1";
-        if (sim->bodies.n) PetscCall(PetscSNPrintf(what, sizeof(what), "acoustic, force, viscous limits at CFL 1 and contact duration / %g", (double)(ts->contact_steps * ts->cfl)));
-        SETERRQ(sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_dt %g s is above the stability limit %g s (%s) at step %" PetscInt_FMT ": use a smaller -ts_dt, or leave it out for an adaptive step", (double)ts->dt, (double)(ts->dt_stable / ts->cfl), what, ts->step);
-      }
-      if (ts->dt > ts->dt_stable && !ts->warned_dt) {
-        PetscCall(PetscPrintf(sim->comm, "Warning: -ts_dt %g s exceeds the CFL %g step %g s at step %" PetscInt_FMT "\n", (double)ts->dt, (double)ts->cfl, (double)ts->dt_stable, ts->step));
-        ts->warned_dt = PETSC_TRUE;
-      }
-    } else ts->dt = dtglob;
-    if (ts->t + ts->dt > ts->max_time) ts->dt = PetscMax(ts->max_time - ts->t, 1e-3 * ts->dt);
-    PetscCall(Predictor(sim, &f, ts->dt));
-    PetscCall(Rates(sim, &f, PETSC_FALSE, 0.5 * ts->dt));
-    PetscCall(Corrector(sim, &f, ts->dt, &amax, &nbad, &badid, why, sizeof(why)));
-    if (sim->bodies.n) PetscCall(SphCouplingCommit(&sim->coupling));
-    ts->t += ts->dt;
-    ts->step++;
+    PetscCall(Step(ts, sim, &f, ts->max_time, &nbad, &badid, why, sizeof(why)));
     /* the totals written are those of the step's midpoint evaluation, with the state at its end */
     PetscCall(SphBodyIOWrite(&sim->bodyio, ts->t, &sim->bodies, PETSC_FALSE));
-    ts->particle_steps += (PetscLogDouble)f.n;
-    ts->pairs += sim->fluid.npairs; /* the two sweeps of a step have nearly the same pairs */
     if (ts->monitor && ts->step % ts->monitor == 0) PetscCall(Monitor(sim, &f));
     PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
     PetscCall(SphIOOutputDue(sim->io, ts->t, &due));

@@ -19,7 +19,8 @@ tolerance:
     block at dp = 0.01 m); the error against the block's nominal depth --h-nominal is printed too.
   * diagnostics.csv: every row finite, the particle count constant, the kinetic energy below
     --ekin-frac M g H (M the water's mass) and the potential energy within --epot-tol (relative)
-    of that of the first output.
+    of that of the first output; with --vmax-all-frac, the largest fluid speed of every row (the
+    start transient included) below that fraction of sqrt(g H).
 Exits 1 with the list of failed checks."""
 import argparse
 import csv
@@ -83,6 +84,7 @@ def main():
     ap.add_argument("--g", type=float, default=9.81)
     ap.add_argument("--rho0", type=float, default=1000.0)
     ap.add_argument("--vmax-frac", type=float, default=0.05)
+    ap.add_argument("--vmax-all-frac", type=float, default=None, help="bound on vmax / sqrt(g H) over every diagnostics row")
     ap.add_argument("--depth-frac", type=float, default=0.7)
     ap.add_argument("--ptol", type=float, default=0.05)
     ap.add_argument("--ptol-wall", type=float, default=0.12)
@@ -173,6 +175,11 @@ def main():
     drift = float(np.abs(vals["epot"] - epot0).max()) / epot0
     check(drift <= a.epot_tol, f"potential energy within {100 * drift:.3f} % of its initial {epot0:.5g} J, "
           f"tolerance {100 * a.epot_tol:g} %")
+    if a.vmax_all_frac is not None:
+        vm = float(vals["vmax"].max())
+        tm = float(vals["time"][int(np.argmax(vals["vmax"]))])
+        check(vm <= a.vmax_all_frac * vref, f"largest fluid speed over all {len(rows)} rows {vm:.4g} m/s = "
+              f"{100 * vm / vref:.2f} % of sqrt(g H), at t = {tm:.4g} s; bound {100 * a.vmax_all_frac:g} %")
     if failures:
         fail(f"{len(failures)} check(s) failed:\n  " + "\n  ".join(failures))
     print("check_hydrostatic.py: OK")

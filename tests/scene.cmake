@@ -4,6 +4,7 @@
 # runs require a clean of that directory first, so a check never passes on a previous run's files.
 #   scene_ranks_agree*       one dam break on 1, 2 and 3 ranks, matched by id to round-off
 #   scene_hydrostatic_coarse the paper's tank at dp = 0.01 m: particles kept, at rest, rho0 g (H - z)
+#   scene_hydrostatic_relaxed the same after the relaxed start (-ts_relax_time): no start transient
 #   scene_output_readback    HDF5 / XDMF / CSV of a tiny 2-rank run against the scene's counts
 #   scene_bad_*              bad options: non-zero exit with a message naming the option, no hang
 #   scene_help*              -help exits 0 and lists the main options with their units
@@ -92,6 +93,17 @@ add_test(NAME scene_hydrostatic_coarse_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CU
          ${SPHDEM_SCENE_OUT}/scene_hydrostatic_coarse/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131)
 set_tests_properties(scene_hydrostatic_coarse_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_coarse TIMEOUT 60)
 
+# hydrostatic_relaxed: the same tank with the relaxed start (-ts_relax_time 0.2, damping 0.05 s), then
+# 0.1 s. The start transient the paper's hydrostatic start leaves (the top layer pushed off the dry
+# wall above it: 0.95 % of sqrt(g H) at 0.1 s at this dp, measured session 12) must stay below 0.4 %
+# in every diagnostics row (0.2-0.3 % measured), besides the checks above.
+sphdem_scene_clean(hydrostatic_relaxed)
+sphdem_scene_run(hydrostatic_relaxed run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
+                 -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20 -ts_relax_time 0.2 -ts_relax_damping 0.05)
+add_test(NAME scene_hydrostatic_relaxed_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
+         ${SPHDEM_SCENE_OUT}/scene_hydrostatic_relaxed/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131 --vmax-all-frac 0.004)
+set_tests_properties(scene_hydrostatic_relaxed_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_relaxed TIMEOUT 60)
+
 # ---------------------------------------------------------------------------------------------------
 # output_readback: tiny tank on 2 ranks, 6 outputs (0, 0.002, ..., 0.008 and the forced one at
 # 0.009 s); its log is kept in run.log for the scene counts. The expected counts are the lattice's,
@@ -118,6 +130,9 @@ endfunction()
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
 sphdem_scene_bad(mistyped_option "unknown or unused option.*-ts_max_tme" ${tiny} -ts_max_tme 1)
 sphdem_scene_bad(dp_negative "-dp must be positive" ${tiny} -dp -1)
+sphdem_scene_bad(relax_time_negative "-ts_relax_time must be >= 0" ${tiny} -ts_relax_time -1)
+sphdem_scene_bad(relax_damping_zero "-ts_relax_damping must be positive" ${tiny} -ts_relax_time 0.1 -ts_relax_damping 0)
+sphdem_scene_bad(relax_dam_break "-ts_relax_time: the water is not at rest" -options_file ${PROJECT_SOURCE_DIR}/examples/dam_break/dam_break.opts -dp 0.02 -out_none -ts_relax_time 0.1)
 sphdem_scene_bad(fluid_boxes_count "-fluid_boxes expects 6 numbers per box.*got 5" ${tiny} -fluid_boxes 0,0,0,1,1)
 sphdem_scene_bad(fluid_boxes_order "-fluid_boxes: box 0 has lower corner.*direction x" ${tiny} -fluid_boxes 0,0,0,-1,1,1)
 sphdem_scene_bad(tank_size_count "-tank_size expects 3 numbers.*got 2" ${tiny} -tank_size 1,1)

@@ -19,6 +19,16 @@ typedef struct {
   PetscReal contact_steps;  /* -ts_contact_steps: steps per contact duration */
   PetscReal guard_density;  /* -ts_guard_density: allowed |rho / rho0 - 1| of a fluid particle */
   PetscReal guard_speed;    /* -ts_guard_speed: allowed speed over c0 */
+  /* Relaxed start (-ts_relax_time): before t = 0 the water settles for this much simulated time with
+     its velocity damped over relax_damping and every body held still, then its velocities are
+     zeroed and the clock starts. The hydrostatic start (eq. 16) is exact for water in full contact
+     with a wall; next to dynamic boundary particles, and under the dry wall above a free surface,
+     SPH's equilibrium lies slightly off it, and without this the run starts by moving there. */
+  PetscReal relax_time;     /* [s], 0: none */
+  PetscReal relax_damping;  /* [s], the e-folding time of the velocity */
+  PetscBool relaxing;       /* in the relaxation (no output, bodies held) */
+  PetscInt  relax_steps;    /* steps it took */
+  PetscReal relax_vmax;     /* the largest water speed at its end [m/s], before the reset */
   /* state */
   PetscReal t, dt, dt_stable;
   PetscInt  step;
