@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fluid validation (issue 2), not part of ctest: the hydrostatic tank at dp = 5 mm for 1 s of
 # simulated time and the 3D dam break at dp = a/20, on 2 ranks; writes doc/figures/*.png and prints
-# each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|dam]
+# each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|tank_relaxed|dam]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source job_scripts/env.sh
@@ -15,6 +15,15 @@ if [ "$what" = all ] || [ "$what" = tank ]; then
     -out_dir "$OUT/hydrostatic_dp5" | tee "$OUT/hydrostatic_dp5.log" | grep -E "^(Scene|Run|Memory|step .*0000 )"
   python3 examples/hydrostatic_tank/plot_pressure.py "$OUT/hydrostatic_dp5" --dp 0.005 \
     --png doc/figures/hydrostatic_pressure_dp5.png
+fi
+if [ "$what" = tank_relaxed ]; then
+  # the same tank after the relaxed start (-ts_relax_time, doc/equations.md): 0.3 s of damped
+  # settling before t = 0; outputs every 0.02 s and diagnostics every 100 steps for the speed
+  mpiexec -n "$NP" build/sphdem -options_file examples/hydrostatic_tank/hydrostatic_tank.opts \
+    -ts_relax_time 0.3 -ts_relax_damping 0.05 -out_interval 0.02 -ts_monitor_interval 100 \
+    -out_dir "$OUT/hydrostatic_dp5_relaxed" | tee "$OUT/hydrostatic_dp5_relaxed.log" | grep -E "^(Scene|Relaxed|Run|Memory|step .*000 )"
+  python3 examples/hydrostatic_tank/plot_pressure.py "$OUT/hydrostatic_dp5_relaxed" --dp 0.005 \
+    --png doc/figures/hydrostatic_pressure_dp5_relaxed.png
 fi
 if [ "$what" = all ] || [ "$what" = dam ]; then
   mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts \

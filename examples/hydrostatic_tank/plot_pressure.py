@@ -50,6 +50,13 @@ def main():
         s = np.sqrt((d["velocity"][d["kind"] == sphio.KIND_FLUID] ** 2).sum(axis=1)).max()
         if s > vmax_all:
             vmax_all, t_all = s, d["time"]
+    # and over the rows of diagnostics.csv (every -ts_monitor_interval steps), finer in time
+    dcsv = os.path.join(a.out_dir, "diagnostics.csv")
+    if os.path.isfile(dcsv):
+        dg = np.genfromtxt(dcsv, delimiter=",", names=True)
+        if dg.size and np.nanmax(dg["vmax"]) > vmax_all:
+            k = int(np.nanargmax(dg["vmax"]))
+            vmax_all, t_all = float(dg["vmax"][k]), float(dg["time"][k])
     vref = np.sqrt(a.g * a.H)
     nl = int(round(a.H / a.dp))
     zc, pm, pr = [], [], []
@@ -68,7 +75,7 @@ def main():
     print(f"t = {last['time']:.4f} s, {fl.sum()} fluid particles")
     print(f"pressure: largest layer error over the lower 90 % of the depth {100 * worst:.2f} % (limit {100 * a.ptol:.1f} %), "
           f"bottom layer p = {pm[0]:.1f} Pa against {pr[0]:.1f} Pa")
-    print(f"speed: largest {vmax:.4g} m/s = {100 * vmax / vref:.3f} % of sqrt(gH) at the end; over all outputs "
+    print(f"speed: largest {vmax:.4g} m/s = {100 * vmax / vref:.3f} % of sqrt(gH) at the end; over all outputs and diagnostics rows "
           f"{100 * vmax_all / vref:.3f} % (t = {t_all:.2f} s) (limit {100 * a.vtol:.1f} %)")
     perr = np.abs(pm - pr)[low].max() / (a.rho0 * a.g * a.H)
     print(f"pressure: largest layer error over the lower 90 % relative to the bottom pressure rho g H: {100 * perr:.2f} %")
