@@ -94,7 +94,7 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
     fl->cap[s] = 0;
   }
-  PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxs));
+  PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
   PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
@@ -150,8 +150,7 @@ typedef struct {
 } SweepConst;
 
 typedef struct {
-  PetscReal *acc, *drho;
-  float     *xsph;
+  PetscReal *acc, *drho, *xsph;
   const float *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
   const float     *xf, *yf, *zf; /* coordinates in single precision, one array each, for the filter */
 } SweepOut;
@@ -168,8 +167,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m;
   const float *restrict Pb = oB->P, *restrict irb = oB->ir;
   const PetscInt *restrict kb = B->kind;
-  PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho;
-  float *restrict     xsb = oB->xsph;
+  PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
   PetscReal mu_max = *mumax;
   PetscInt  np = 0;
 
@@ -231,7 +229,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       if (XS && (fi & (kb[j] == 0))) {
         const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
         sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
-        xsb[3 * jw] += (float)(mi * wgt * du); xsb[3 * jw + 1] += (float)(mi * wgt * dv); xsb[3 * jw + 2] += (float)(mi * wgt * dw);
+        xsb[3 * jw] += mi * wgt * du; xsb[3 * jw + 1] += mi * wgt * dv; xsb[3 * jw + 2] += mi * wgt * dw;
       }
       /* density diffusion between fluid particles */
       if (DD && (fi & (kb[j] == 0))) {
@@ -252,7 +250,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     const PetscInt iw = i - awo;
     oA->acc[3 * iw] += ax; oA->acc[3 * iw + 1] += ay; oA->acc[3 * iw + 2] += az;
     oA->drho[iw] += dr;
-    if (XS) { oA->xsph[3 * iw] += (float)sx; oA->xsph[3 * iw + 1] += (float)sy; oA->xsph[3 * iw + 2] += (float)sz; }
+    if (XS) { oA->xsph[3 * iw] += sx; oA->xsph[3 * iw + 1] += sy; oA->xsph[3 * iw + 2] += sz; }
   }
   *mumax = mu_max;
   *npairs += np;
@@ -339,12 +337,11 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     /* neighbour-list scratch and the ghosts' discarded rates: the longest run of 3 cells */
     const PetscInt maxc = SphGridMaxCellCount(g);
     if (3 * maxc > fl->jlcap) {
-      PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxs));
+      PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
       fl->jlcap = 3 * maxc + 64;
-      PetscCall(PetscMalloc4(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 4 * fl->jlcap, &fl->gscr, 3 * fl->jlcap, &fl->gxs));
+      PetscCall(PetscMalloc3(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 7 * fl->jlcap, &fl->gscr));
     }
-    PetscCall(PetscArrayzero(fl->gscr, 4 * fl->jlcap)); /* finite, whatever is added to it */
-    PetscCall(PetscArrayzero(fl->gxs, 3 * fl->jlcap));
+    PetscCall(PetscArrayzero(fl->gscr, 7 * fl->jlcap)); /* finite, whatever is added to it */
   }
   for (int s = 0; s < 2; s++) {
     PetscCall(SphFluidReserve(fl, s, set[s].n));
@@ -358,7 +355,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     } else {
       out[s].acc  = fl->gscr;
       out[s].drho = fl->gscr + 3 * fl->jlcap;
-      out[s].xsph = fl->gxs;
+      out[s].xsph = fl->gscr + 4 * fl->jlcap;
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
       const PetscReal ir = 1.0 / set[s].rho[i];

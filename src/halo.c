@@ -10,8 +10,6 @@ PetscErrorCode SphHaloCreate(MPI_Comm comm, SphHalo *h)
   PetscCallMPI(MPI_Comm_size(comm, &h->size));
   PetscCallMPI(MPI_Type_contiguous(3, MPIU_REAL, &h->vec3));
   PetscCallMPI(MPI_Type_commit(&h->vec3));
-  PetscCallMPI(MPI_Type_contiguous(3, MPI_FLOAT, &h->vec3f));
-  PetscCallMPI(MPI_Type_commit(&h->vec3f));
   PetscFunctionReturn(0);
 }
 
@@ -35,7 +33,6 @@ PetscErrorCode SphHaloDestroy(SphHalo *h)
   PetscCall(PetscFree(h->recvbuf));
   PetscCall(PetscSFDestroy(&h->sf));
   if (h->vec3 != MPI_DATATYPE_NULL && h->vec3) PetscCallMPI(MPI_Type_free(&h->vec3));
-  if (h->vec3f != MPI_DATATYPE_NULL && h->vec3f) PetscCallMPI(MPI_Type_free(&h->vec3f));
   PetscFunctionReturn(0);
 }
 
@@ -235,12 +232,11 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphHaloBcastVec3f(SphHalo *h, const float *owned, float *ghosts)
+PetscErrorCode SphHaloBcastVec3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3f, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->vec3f, owned, ghosts, MPI_REPLACE));
+  PetscCall(BcastVec3(h, owned, ghosts));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -117,8 +117,7 @@ PetscErrorCode SphTSDestroy(SphTS *ts)
 static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 {
   const SphFluid  *fl = &sim->fluid;
-  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *g = fl->g;
-  const float     *xs = fl->xsph[0];
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
   const PetscReal  h = 0.5 * dt;
   SphTS           *ts = &sim->ts;
 
@@ -158,8 +157,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscReal *amax, PetscInt *nbad, PetscInt64 *badid, char why[], size_t whylen)
 {
   const SphFluid  *fl = &sim->fluid;
-  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *g = fl->g;
-  const float     *xs = fl->xsph[0];
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
   const PetscReal  h = 0.5 * dt;
   const PetscReal  rlo = fl->rho0 * (1 - sim->ts.guard_density), rhi = fl->rho0 * (1 + sim->ts.guard_density);
   const PetscReal  v2max = PetscSqr(sim->ts.guard_speed * fl->c0);

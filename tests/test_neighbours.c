@@ -15,8 +15,7 @@
      xsph_i = eps sum_j m_j 2 / (rho_i + rho_j) (v_j - v_i) W(r_ij) over fluid j. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
    particles (with p/rho^2 rounded to single precision, as the sweep holds it); they must agree
-   within 1e-10 of the largest value; the XSPH correction, which the sweep sums in single precision
-   (fluid.h), within 1e-5 of its largest value. The pair count summed over ranks
+   within 1e-10 of the largest value, and so must the XSPH correction. The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
@@ -136,8 +135,8 @@ int main(int argc, char **argv)
       }
       if (f.kind[i] != SPH_KIND_FLUID) continue; /* the integrator reads XSPH for the water only */
       for (int d = 0; d < 3; d++) {
-        const PetscReal ex = PetscAbsReal((PetscReal)fl.xsph[0][3 * i + d] - xs[3 * i + d]) / MX[2];
-        PetscCheck(ex <= 1e-5, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT ": sweep xsph[%d] = %.9g, brute force %.9g: error %.3e of the largest |xsph| %.6g, tolerance 1e-5", rank, f.id[i], d, (double)fl.xsph[0][3 * i + d], (double)xs[3 * i + d], (double)ex, (double)MX[2]);
+        const PetscReal ex = PetscAbsReal(fl.xsph[0][3 * i + d] - xs[3 * i + d]) / MX[2];
+        PetscCheck(ex <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT ": sweep xsph[%d] = %.15g, brute force %.15g: error %.3e of the largest |xsph| %.6g, tolerance 1e-10", rank, f.id[i], d, (double)fl.xsph[0][3 * i + d], (double)xs[3 * i + d], (double)ex, (double)MX[2]);
         errxs = PetscMax(errxs, ex);
       }
     }
@@ -161,7 +160,7 @@ int main(int argc, char **argv)
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
   PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: -sph_boundary_tension is not tested", pg[3], pg[1]);
-  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.2e, tolerance 1e-5; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)mumax_glob));
+  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.2e; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));

@@ -41,13 +41,9 @@ typedef struct {
   SphKernel        kernel;
   /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH
      velocity correction. Set 1 (ghosts) has none: its owner computes them, and the ghosts' share of
-     a pair goes to a small scratch of one run of cells (gscr, gxs) that nobody reads. The XSPH
-     correction is single precision (12 B per particle): it only enters the position update, at
-     eps times a velocity difference, so its rounding moves a particle by 1e-8 of dt |v| a step. */
-  PetscReal       *acc[2], *drho[2];
-  float           *xsph[2];
+     a pair goes to a small scratch of one run of cells (gscr) that nobody reads. */
+  PetscReal       *acc[2], *drho[2], *xsph[2];
   PetscReal       *gscr;
-  float           *gxs;
   /* p / rho^2 and 1 / rho, per sweep, in single precision: inputs of the pair terms (evaluated in
      double), rounded alike on a particle's owner and on every rank that holds it as a ghost */
   float           *P[2], *ir[2];
