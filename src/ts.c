@@ -467,7 +467,7 @@ PetscErrorCode SphTSSolve(SphTS *ts, SphSim *sim)
     PetscCall(Relax(ts, sim));
     ts->t    = 0;
     ts->step = 0;
-  }
+  } else if (ts->relax_time > 0) PetscCall(PetscPrintf(sim->comm, "Relaxed start (-ts_relax_time) not run: the run continues from its checkpoint, which was relaxed if the run was\n"));
   ts->t0    = ts->t;
   ts->step0 = ts->step;
   PetscCall(PetscTime(&ts->wall0));

@@ -132,6 +132,8 @@ sphdem_scene_bad(mistyped_option "unknown or unused option.*-ts_max_tme" ${tiny}
 sphdem_scene_bad(dp_negative "-dp must be positive" ${tiny} -dp -1)
 sphdem_scene_bad(relax_time_negative "-ts_relax_time must be >= 0" ${tiny} -ts_relax_time -1)
 sphdem_scene_bad(relax_damping_zero "-ts_relax_damping must be positive" ${tiny} -ts_relax_time 0.1 -ts_relax_damping 0)
+sphdem_scene_bad(relax_no_water "Option -ts_relax_time was given, but this scene has nothing for it to act on: it needs water" -options_file ${PROJECT_SOURCE_DIR}/examples/sphere_drop/sphere_drop.opts -out_none -ts_relax_time 0.1)
+sphdem_scene_bad(relax_damping_alone "Option -ts_relax_damping was given.*it needs water and -ts_relax_time > 0" ${tiny} -ts_relax_damping 0.1)
 sphdem_scene_bad(relax_dam_break "-ts_relax_time: the water is not at rest" -options_file ${PROJECT_SOURCE_DIR}/examples/dam_break/dam_break.opts -dp 0.02 -out_none -ts_relax_time 0.1)
 sphdem_scene_bad(fluid_boxes_count "-fluid_boxes expects 6 numbers per box.*got 5" ${tiny} -fluid_boxes 0,0,0,1,1)
 sphdem_scene_bad(fluid_boxes_order "-fluid_boxes: box 0 has lower corner.*direction x" ${tiny} -fluid_boxes 0,0,0,-1,1,1)
