@@ -214,7 +214,7 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
 static PetscErrorCode Diagnostics(SphSim *sim, const SphFields *f, SphDiagnostics *dg)
 {
   const PetscReal *g = sim->fluid.g;
-  PetscReal        s[3] = {0, 0, 0}, S[3], mx[3] = {0, -PETSC_MAX_REAL, -PETSC_MAX_REAL}, MX[3];
+  PetscReal        s[4] = {0, 0, 0, 0}, S[4], mx[3] = {0, -PETSC_MAX_REAL, -PETSC_MAX_REAL}, MX[3];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_Diagnostics, 0, 0, 0, 0));
@@ -224,18 +224,20 @@ static PetscErrorCode Diagnostics(SphSim *sim, const SphFields *f, SphDiagnostic
     const PetscReal  v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     s[0] += 0.5 * f->m[i] * v2;
     s[1] -= f->m[i] * (g[0] * x[0] + g[1] * x[1] + g[2] * x[2]);
+    s[3] += f->m[i];
     mx[0] = PetscMax(mx[0], v2);
     mx[1] = PetscMax(mx[1], f->rho[i]);
     mx[2] = PetscMax(mx[2], -f->rho[i]);
   }
   s[2] = (PetscReal)f->n;
-  PetscCall(MPIU_Allreduce(s, S, 3, MPIU_REAL, MPI_SUM, sim->comm));
+  PetscCall(MPIU_Allreduce(s, S, 4, MPIU_REAL, MPI_SUM, sim->comm));
   PetscCall(MPIU_Allreduce(mx, MX, 3, MPIU_REAL, MPI_MAX, sim->comm));
   dg->time       = sim->ts.t;
   dg->dt         = sim->ts.dt;
   dg->step       = sim->ts.step;
   dg->ekin       = S[0];
   dg->epot       = S[1];
+  dg->mass       = S[3];
   dg->nparticles = (PetscInt)S[2];
   dg->vmax       = PetscSqrtReal(MX[0]);
   dg->rhomax     = MX[1];
@@ -353,20 +355,14 @@ static PetscErrorCode Step(SphTS *ts, SphSim *sim, SphFields *f, PetscReal tend,
   PetscFunctionReturn(0);
 }
 
-/* The water's mean height against gravity, sum m (-g.x) / (|g| sum m) [m]. */
+/* The water's mean height against gravity, epot / (M |g|) [m], from the diagnostics' sums. */
 static PetscErrorCode WaterMeanHeight(SphSim *sim, const SphFields *f, PetscReal *zbar)
 {
-  const PetscReal *g = sim->fluid.g;
-  PetscReal        s[2] = {0, 0}, S[2];
+  SphDiagnostics dg;
 
   PetscFunctionBeginUser;
-  for (PetscInt i = 0; i < f->n; i++) {
-    if (f->kind[i] != SPH_KIND_FLUID) continue;
-    s[0] -= f->m[i] * (g[0] * f->x[3 * i] + g[1] * f->x[3 * i + 1] + g[2] * f->x[3 * i + 2]);
-    s[1] += f->m[i];
-  }
-  PetscCall(MPIU_Allreduce(s, S, 2, MPIU_REAL, MPI_SUM, sim->comm));
-  *zbar = S[1] > 0 && sim->fluid.gmag > 0 ? S[0] / (S[1] * sim->fluid.gmag) : 0;
+  PetscCall(Diagnostics(sim, f, &dg));
+  *zbar = dg.mass > 0 && sim->fluid.gmag > 0 ? dg.epot / (dg.mass * sim->fluid.gmag) : 0;
   PetscFunctionReturn(0);
 }
 
@@ -379,7 +375,7 @@ static PetscErrorCode Relax(SphTS *ts, SphSim *sim)
 {
   SphFields  f;
   SphBodies *bs = &sim->bodies;
-  PetscReal *vw = NULL, loc, glob, z0, z1;
+  PetscReal *vw = NULL, loc, vmax, z0 = 0, z1;
   const PetscReal dzmax = 0.1 * sim->fluid.dp;
   PetscInt   nbad = 0;
   PetscInt64 badid = -1;
@@ -440,10 +436,8 @@ static PetscErrorCode Relax(SphTS *ts, SphSim *sim)
   PetscCall(PetscFree(vw));
   PetscCall(SphBodiesPlaceParticles(bs, &f));
   PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
-  PetscCall(MPIU_Allreduce(&loc, &glob, 1, MPIU_REAL, MPIU_MAX, sim->comm));
-  ts->relax_vmax  = PetscSqrtReal(glob);
-  ts->relax_steps = ts->step;
-  PetscCall(PetscPrintf(sim->comm, "Relaxed start done: %" PetscInt_FMT " steps; the water's mean height moved by %.3g dp; its largest speed %.3g m/s at the end, then set to 0; t = 0 from here\n", ts->relax_steps, (double)((z1 - z0) / sim->fluid.dp), (double)ts->relax_vmax));
+  PetscCall(MPIU_Allreduce(&loc, &vmax, 1, MPIU_REAL, MPIU_MAX, sim->comm));
+  PetscCall(PetscPrintf(sim->comm, "Relaxed start done: %" PetscInt_FMT " steps; the water's mean height moved by %.3g dp; its largest speed %.3g m/s at the end, then set to 0; t = 0 from here\n", ts->step, (double)((z1 - z0) / sim->fluid.dp), (double)PetscSqrtReal(vmax)));
   ts->relaxing       = PETSC_FALSE;
   ts->t              = 0;
   ts->step           = 0;

@@ -27,8 +27,6 @@ typedef struct {
   PetscReal relax_time;     /* [s], 0: none */
   PetscReal relax_damping;  /* [s], the e-folding time of the velocity */
   PetscBool relaxing;       /* in the relaxation (no output, bodies held) */
-  PetscInt  relax_steps;    /* steps it took */
-  PetscReal relax_vmax;     /* the largest water speed at its end [m/s], before the reset */
   /* state */
   PetscReal t, dt, dt_stable;
   PetscInt  step;
