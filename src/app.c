@@ -161,6 +161,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(RejectUnusableOptions(sim));
   /* without water there is no sound speed to derive, and no SPH sweep to run (only its kernel
      support still sizes the cells) */
+  sim->fluid.speed_bound = sim->ts.guard_speed; /* the guard bounds the speeds the fixed-point XSPH must hold */
   PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));
   {
     /* the bodies' boundary layers are as many as the walls' (SphSceneSetDomain's rule) */

@@ -153,12 +153,13 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], SphHalo *h, const PetscReal *xs, PetscReal *drho)
+PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], SphHalo *h, const int32_t *xs, PetscReal *drho)
 {
   const SphKernel    *K = &fl->kernel;
   const SphKernelType kt = fl->ktype;
   const PetscReal     s2 = K->support * K->support;
-  const PetscReal    *xsb[2];
+  const int32_t      *xsb[2];
+  const PetscReal     xu = fl->xsph_unit;
   const PetscInt     *kind = set[0].kind;
   PetscLogDouble      npairs = 0;
 
@@ -170,7 +171,7 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
     bd->gxscap = set[1].n + set[1].n / 10 + 64;
     PetscCall(PetscMalloc1(3 * bd->gxscap, &bd->gxs));
   }
-  PetscCall(SphHaloBcastVec3(h, xs, bd->gxs));
+  PetscCall(SphHaloBcastInt3(h, xs, bd->gxs));
   xsb[0] = xs;
   xsb[1] = bd->gxs;
   {
@@ -222,12 +223,12 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
         for (PetscInt l = 0; l < nl; l++) {
           const PetscInt    k = cl[l], j = cj[k];
           const SphPairSet *B = &set[cset[k]];
-          const PetscReal  *X = xsb[cset[k]];
+          const int32_t    *X = xsb[cset[k]];
           const PetscReal   dx = xi[0] - B->x[3 * j], dy = xi[1] - B->x[3 * j + 1], dz = xi[2] - B->x[3 * j + 2];
           const PetscReal   r2 = dx * dx + dy * dy + dz * dz;
           if (r2 >= s2) continue;
           /* eq. 4 with v_j + dv_j for the water: the extra part, -m_j dv_j . (x_b - x_j) F */
-          d -= B->m[j] * (X[3 * j] * dx + X[3 * j + 1] * dy + X[3 * j + 2] * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
+          d -= B->m[j] * xu * (X[3 * j] * dx + X[3 * j + 1] * dy + X[3 * j + 2] * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
           npairs++;
         }
         drho[i] += d;

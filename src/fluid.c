@@ -1,3 +1,4 @@
+#include <string.h>
 #include <sphdem/fluid.h>
 #include <sphdem/options.h>
 #include <sphdem/log.h>
@@ -25,6 +26,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->pclip     = PETSC_FALSE; /* the paper's EOS: no bound */
   fl->pmin      = 0.0;
   fl->btension  = PETSC_TRUE; /* the paper: one pressure term for every pair */
+  fl->speed_bound = 1.0;
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
   PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
@@ -72,6 +74,21 @@ PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const 
   }
   fl->B    = fl->c0 * fl->c0 * fl->rho0 / fl->gamma;
   fl->eta2 = 0.01 * fl->h * fl->h;
+  {
+    /* The XSPH quantum. A particle's correction is bounded by eps sum_j m_j W 2/(rho_i + rho_j) |v_j - v_i|:
+       the sum of weights is about 1 (below 4 within the guard's densities), and the speeds stay below
+       speed_bound c0 (twice that in a predictor's state), so |xsph| < 16 eps speed_bound c0 =: X.
+       With X q <= 2^30 the integer sums have a factor of 2 to spare. For T1 (c0 = 17 m/s) the
+       quantum is 2.4e-7 m/s. */
+    const PetscReal X = 16.0 * fl->eps * PetscMax(fl->speed_bound, 1.0) * fl->c0;
+    int             e = 0;
+    fl->xsph_q = 1.0;
+    if (X > 0) {
+      (void)frexp(1073741824.0 / X, &e); /* 2^30 / X = f 2^e, f in [0.5, 1) */
+      fl->xsph_q = ldexp(1.0, e - 1);
+    }
+    fl->xsph_unit = 1.0 / fl->xsph_q;
+  }
   PetscCall(SphKernelSetUp(&fl->kernel, fl->ktype, fl->h));
   PetscFunctionReturn(0);
 }
@@ -94,7 +111,7 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
     fl->cap[s] = 0;
   }
-  PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
+  PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxscr));
   PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
   fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
@@ -143,14 +160,28 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 #define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension; compiled into the
                          table's _nbt half, which the sweep call selects by btension (the index is the other flags) */
 
+/* A pair's XSPH term in quanta, rounded to the nearest integer, ties to even (so round(-x) =
+   -round(x)): adding 1.5 2^52 leaves round(x) in the low 32 bits of the double, for |x| < 2^31,
+   without a conversion instruction. */
+static inline uint32_t XSPHQuanta(PetscReal x)
+{
+  const double y = x + 6755399441055744.0;
+  uint64_t     u;
+  memcpy(&u, &y, sizeof(u));
+  return (uint32_t)u;
+}
+
 typedef struct {
   SphKernel k;
-  PetscReal support2, h, eta2, alphac0, nu4, eps, dd2, rho0, gB[3], hc1;
+  PetscReal support2, h, eta2, alphac0, nu4, xq, dd2, rho0, gB[3], hc1;
   float     support2f;
 } SweepConst;
 
 typedef struct {
-  PetscReal *acc, *drho, *xsph;
+  PetscReal *acc, *drho;
+  uint32_t  *xsph; /* fixed point (fluid.h), summed modulo 2^32: exact and free of overflow's undefined
+                      behaviour where the true sum fits in an int32_t (owned particles), finite garbage in
+                      the ghosts' scratch, which sums the pairs of a whole sweep */
   const float *P, *ir; /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
   const float     *xf, *yf, *zf; /* coordinates in single precision, one array each, for the filter */
 } SweepOut;
@@ -167,7 +198,8 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m;
   const float *restrict Pb = oB->P, *restrict irb = oB->ir;
   const PetscInt *restrict kb = B->kind;
-  PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho, *restrict xsb = oB->xsph;
+  PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho;
+  uint32_t *restrict  xsb = oB->xsph;
   PetscReal mu_max = *mumax;
   PetscInt  np = 0;
 
@@ -190,7 +222,8 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
-    PetscReal       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;
+    PetscReal       ax = 0, ay = 0, az = 0, dr = 0;
+    uint32_t        sx = 0, sy = 0, sz = 0;
     for (PetscInt h = 0; h < nh; h++) {
       const PetscInt  j  = jl[h];
       const PetscReal dx = xi - xb[3 * j], dy = yi - xb[3 * j + 1], dz = zi - xb[3 * j + 2];
@@ -226,10 +259,18 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       /* XSPH, eq. 7: the mean velocity of the fluid neighbours, weighted by W. Walls are left out:
          averaging with their zero velocity would act as a wall friction far stronger than the
          viscosity and hold the surge back near the floor. */
+      /* In quanta (fluid.h), each term rounded half away from zero: a pair of equal masses gives its
+         two particles opposite integers. */
       if (XS && (fi & (kb[j] == 0))) {
-        const PetscReal wgt = C->eps * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
-        sx -= mj * wgt * du; sy -= mj * wgt * dv; sz -= mj * wgt * dw;
-        xsb[3 * jw] += mi * wgt * du; xsb[3 * jw + 1] += mi * wgt * dv; xsb[3 * jw + 2] += mi * wgt * dw;
+        const PetscReal wgt = C->xq * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
+        const PetscReal ci = mj * wgt;
+        const uint32_t  qx = XSPHQuanta(ci * du), qy = XSPHQuanta(ci * dv), qz = XSPHQuanta(ci * dw);
+        sx -= qx; sy -= qy; sz -= qz;
+        if (mi == mj) { xsb[3 * jw] += qx; xsb[3 * jw + 1] += qy; xsb[3 * jw + 2] += qz; } /* every water particle weighs rho0 dp^3 */
+        else {
+          const PetscReal cj = mi * wgt;
+          xsb[3 * jw] += XSPHQuanta(cj * du); xsb[3 * jw + 1] += XSPHQuanta(cj * dv); xsb[3 * jw + 2] += XSPHQuanta(cj * dw);
+        }
       }
       /* density diffusion between fluid particles */
       if (DD && (fi & (kb[j] == 0))) {
@@ -337,25 +378,26 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     /* neighbour-list scratch and the ghosts' discarded rates: the longest run of 3 cells */
     const PetscInt maxc = SphGridMaxCellCount(g);
     if (3 * maxc > fl->jlcap) {
-      PetscCall(PetscFree3(fl->jl, fl->mk, fl->gscr));
+      PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxscr));
       fl->jlcap = 3 * maxc + 64;
-      PetscCall(PetscMalloc3(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 7 * fl->jlcap, &fl->gscr));
+      PetscCall(PetscMalloc4(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 4 * fl->jlcap, &fl->gscr, 3 * fl->jlcap, &fl->gxscr));
     }
-    PetscCall(PetscArrayzero(fl->gscr, 7 * fl->jlcap)); /* finite, whatever is added to it */
+    PetscCall(PetscArrayzero(fl->gscr, 4 * fl->jlcap)); /* finite, whatever is added to it */
+    PetscCall(PetscArrayzero(fl->gxscr, 3 * fl->jlcap));
   }
   for (int s = 0; s < 2; s++) {
     PetscCall(SphFluidReserve(fl, s, set[s].n));
     if (s == 0) {
       out[s].acc  = fl->acc[s];
       out[s].drho = fl->drho[s];
-      out[s].xsph = fl->xsph[s];
+      out[s].xsph = (uint32_t *)fl->xsph[s];
       PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
       PetscCall(PetscArrayzero(out[s].drho, set[s].n));
       PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
     } else {
       out[s].acc  = fl->gscr;
       out[s].drho = fl->gscr + 3 * fl->jlcap;
-      out[s].xsph = fl->gscr + 4 * fl->jlcap;
+      out[s].xsph = (uint32_t *)fl->gxscr;
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
       const PetscReal ir = 1.0 / set[s].rho[i];
@@ -384,7 +426,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.eta2     = fl->eta2;
   C.alphac0  = fl->alpha * fl->c0;
   C.nu4      = 4.0 * fl->nu;
-  C.eps      = fl->eps;
+  C.xq       = fl->eps * fl->xsph_q;
   C.dd2      = 2.0 * fl->delta * fl->h * fl->c0;
   C.rho0     = fl->rho0;
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;

@@ -10,6 +10,8 @@ PetscErrorCode SphHaloCreate(MPI_Comm comm, SphHalo *h)
   PetscCallMPI(MPI_Comm_size(comm, &h->size));
   PetscCallMPI(MPI_Type_contiguous(3, MPIU_REAL, &h->vec3));
   PetscCallMPI(MPI_Type_commit(&h->vec3));
+  PetscCallMPI(MPI_Type_contiguous(3, MPI_INT32_T, &h->int3));
+  PetscCallMPI(MPI_Type_commit(&h->int3));
   PetscFunctionReturn(0);
 }
 
@@ -33,6 +35,7 @@ PetscErrorCode SphHaloDestroy(SphHalo *h)
   PetscCall(PetscFree(h->recvbuf));
   PetscCall(PetscSFDestroy(&h->sf));
   if (h->vec3 != MPI_DATATYPE_NULL && h->vec3) PetscCallMPI(MPI_Type_free(&h->vec3));
+  if (h->int3 != MPI_DATATYPE_NULL && h->int3) PetscCallMPI(MPI_Type_free(&h->int3));
   PetscFunctionReturn(0);
 }
 
@@ -232,11 +235,12 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphHaloBcastVec3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+PetscErrorCode SphHaloBcastInt3(SphHalo *h, const int32_t *owned, int32_t *ghosts)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(BcastVec3(h, owned, ghosts));
+  PetscCall(PetscSFBcastBegin(h->sf, h->int3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, h->int3, owned, ghosts, MPI_REPLACE));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

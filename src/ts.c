@@ -117,7 +117,8 @@ PetscErrorCode SphTSDestroy(SphTS *ts)
 static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 {
   const SphFluid  *fl = &sim->fluid;
-  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *g = fl->g, xu = fl->xsph_unit;
+  const int32_t   *xs = fl->xsph[0];
   const PetscReal  h = 0.5 * dt;
   SphTS           *ts = &sim->ts;
 
@@ -141,7 +142,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
         const PetscInt k  = 3 * i + d;
         const float    dv = (float)(h * (a[k] + g[d]));
         ts->dv[k] = dv;
-        f->x[k] += h * (f->v[k] + xs[k]);
+        f->x[k] += h * (f->v[k] + xu * xs[k]);
         f->v[k] += (PetscReal)dv;
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
@@ -157,7 +158,8 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
 static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscReal *amax, PetscInt *nbad, PetscInt64 *badid, char why[], size_t whylen)
 {
   const SphFluid  *fl = &sim->fluid;
-  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *xs = fl->xsph[0], *g = fl->g;
+  const PetscReal *a = fl->acc[0], *dr = fl->drho[0], *g = fl->g, xu = fl->xsph_unit;
+  const int32_t   *xs = fl->xsph[0];
   const PetscReal  h = 0.5 * dt;
   const PetscReal  rlo = fl->rho0 * (1 - sim->ts.guard_density), rhi = fl->rho0 * (1 + sim->ts.guard_density);
   const PetscReal  v2max = PetscSqr(sim->ts.guard_speed * fl->c0);
@@ -183,7 +185,7 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
         const PetscInt  k  = 3 * i + d;
         const PetscReal ad = a[k] + g[d];
         f->v[k] = (f->v[k] - (PetscReal)sim->ts.dv[k]) + dt * ad;
-        f->x[k] += h * (f->v[k] + xs[k]);
+        f->x[k] += h * (f->v[k] + xu * xs[k]);
         a2 += ad * ad;
       }
       a2max = PetscMax(a2max, a2);

@@ -3,7 +3,9 @@
 
    A few thousand particles at deterministic pseudo-random positions in a box (the same set on every
    rank count: every rank generates all of them and keeps id % size == rank), about 15 % fixed and
-   3 % moving boundary particles, unit-ish masses and densities, velocity v = x and a pressure p of
+   3 % moving boundary particles, unit-ish densities, masses of about the box's volume per particle
+   (half of them equal; so that the kernel's weights m_j/rho_j W_ij sum to about 1, as in a fluid, which the
+   fixed-point XSPH sums assume), velocity v = x and a pressure p of
    either sign (so that -sph_boundary_tension false, which bounds p/rho^2 below by 0 in pairs of a
    fluid and a boundary particle, has pairs to act on). The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
    SphHaloUpdate, SphFluidComputeRates on {owned, ghosts}, with the laminar viscosity, artificial
@@ -15,7 +17,10 @@
      xsph_i = eps sum_j m_j 2 / (rho_i + rho_j) (v_j - v_i) W(r_ij) over fluid j. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
    particles (with p/rho^2 rounded to single precision, as the sweep holds it); they must agree
-   within 1e-10 of the largest value, and so must the XSPH correction. The pair count summed over ranks
+   within 1e-10 of the largest value. The XSPH correction is summed in fixed point (fluid.h): each
+   pair's term is rounded to the nearest quantum, so it must agree within half a quantum per fluid
+   neighbour (and the quantum must be below 1e-4 of the largest correction, or the check would be
+   loose). The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
@@ -43,7 +48,7 @@ int main(int argc, char **argv)
   TestGlobal          G;
   const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
   PetscInt        N = 3000;
-  PetscReal       loc[7] = {0, 0, 0, 0, 0, 0, 0}, glob[7], support2, errdr = 0, erracc = 0, errxs = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
+  PetscReal       loc[8] = {0, 0, 0, 0, 0, 0, 0, 0}, glob[8], support2, errdr = 0, erracc = 0, errxs = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
   PetscLogDouble  pl[4], pg[4];
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, "Pair sweep against brute force on 1-3 ranks"));
@@ -68,7 +73,8 @@ int main(int argc, char **argv)
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = f.x[3 * k + d];
     f.rho[k] = 1.0 + 0.2 * TestUniform(i, 4);
     f.p[k]   = pconst * (2.0 * TestUniform(i, 6) - 0.8); /* 40 % in tension */
-    f.m[k]   = 1.0 + 0.1 * TestUniform(i, 5);
+    /* half of them of one mass, so that the sweep's branch for pairs of equal masses (XSPH) is tested too */
+    f.m[k]   = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N * (TestUniform(i, 5) < 0.5 ? 1.1 : 1.0 + 0.2 * TestUniform(i, 7));
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 
@@ -85,7 +91,8 @@ int main(int argc, char **argv)
   support2 = fl.kernel.support * fl.kernel.support;
   {
     PetscReal *dr, *ac, *xs, maxdr = 0, maxac = 0, maxxs = 0, mx[3], MX[3];
-    PetscCall(PetscCalloc3(f.n, &dr, 3 * f.n, &ac, 3 * f.n, &xs));
+    PetscInt  *nxs; /* fluid neighbours of a fluid particle: the XSPH terms */
+    PetscCall(PetscCalloc4(f.n, &dr, 3 * f.n, &ac, 3 * f.n, &xs, f.n, &nxs));
     for (PetscInt i = 0; i < f.n; i++) {
       const PetscInt64 a = f.id[i];
       /* p/rho^2 rounded to single precision as the sweep keeps it (fluid.h), so that this
@@ -110,6 +117,7 @@ int main(int argc, char **argv)
         if (!mixed) {
           const PetscReal w = fl.eps * G.m[b] * SphKernelW(&fl.kernel, fl.ktype, PetscSqrtReal(r2)) * 2.0 / (G.rho[a] + G.rho[b]);
           for (int d = 0; d < 3; d++) xs[3 * i + d] += w * (G.v[3 * b + d] - G.v[3 * a + d]);
+          nxs[i]++;
         }
         mumax_bf = PetscMax(mumax_bf, PetscAbsReal(fl.h * vdr / (r2 + fl.eta2)));
         if (G.owner[b] != rank) loc[0] += 1;      /* cross-rank: this rank's share */
@@ -124,6 +132,7 @@ int main(int argc, char **argv)
     mx[2] = maxxs;
     PetscCall(MPIU_Allreduce(mx, MX, 3, MPIU_REAL, MPIU_MAX, comm));
     PetscCheck(MX[2] > 0, comm, PETSC_ERR_PLIB, "No XSPH correction anywhere: the XSPH check would test nothing");
+    PetscCheck(fl.xsph_unit <= 1e-4 * MX[2], comm, PETSC_ERR_PLIB, "XSPH quantum %g m/s is above 1e-4 of the largest correction %g m/s: the fixed point is too coarse", (double)fl.xsph_unit, (double)MX[2]);
     for (PetscInt i = 0; i < f.n; i++) {
       const PetscReal e = PetscAbsReal(fl.drho[0][i] - dr[i]) / MX[0];
       PetscCheck(e <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT " (kind %" PetscInt_FMT "): sweep drho = %.15g, brute force %.15g: error %.3e of the largest |drho| %.6g, tolerance 1e-10", rank, f.id[i], f.kind[i], (double)fl.drho[0][i], (double)dr[i], (double)e, (double)MX[0]);
@@ -135,9 +144,10 @@ int main(int argc, char **argv)
       }
       if (f.kind[i] != SPH_KIND_FLUID) continue; /* the integrator reads XSPH for the water only */
       for (int d = 0; d < 3; d++) {
-        const PetscReal ex = PetscAbsReal(fl.xsph[0][3 * i + d] - xs[3 * i + d]) / MX[2];
-        PetscCheck(ex <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT ": sweep xsph[%d] = %.15g, brute force %.15g: error %.3e of the largest |xsph| %.6g, tolerance 1e-10", rank, f.id[i], d, (double)fl.xsph[0][3 * i + d], (double)xs[3 * i + d], (double)ex, (double)MX[2]);
-        errxs = PetscMax(errxs, ex);
+        /* in quanta: the sweep rounds each of the nxs terms by at most half a quantum */
+        const PetscReal ex = PetscAbsReal(fl.xsph[0][3 * i + d] * fl.xsph_unit - xs[3 * i + d]) / fl.xsph_unit, tol = 0.5 * nxs[i] + 1e-6;
+        PetscCheck(ex <= tol, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] particle %" PetscInt64_FMT ": sweep xsph[%d] = %.15g, brute force %.15g m/s: error %.3f quanta of %g m/s, tolerance half a quantum per term, %g", rank, f.id[i], d, (double)(fl.xsph[0][3 * i + d] * fl.xsph_unit), (double)xs[3 * i + d], (double)ex, (double)fl.xsph_unit, (double)tol);
+        errxs = PetscMax(errxs, ex / PetscMax(nxs[i], 1));
       }
     }
     loc[1] = errdr;
@@ -145,7 +155,8 @@ int main(int argc, char **argv)
     loc[3] = MX[0];
     loc[4] = MX[1];
     loc[6] = errxs;
-    PetscCall(PetscFree3(dr, ac, xs));
+    loc[7] = MX[2];
+    PetscCall(PetscFree4(dr, ac, xs, nxs));
   }
   pl[0] = fl.npairs;
   pl[1] = loc[0];
@@ -160,7 +171,7 @@ int main(int argc, char **argv)
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
   PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: -sph_boundary_tension is not tested", pg[3], pg[1]);
-  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.2e; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)mumax_glob));
+  PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.3f quanta per term (%.3g m/s, largest correction %.4g m/s), tolerance 0.5; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)fl.xsph_unit, (double)loc[7], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));

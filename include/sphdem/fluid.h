@@ -4,6 +4,7 @@
    laminar viscosity of Lo and Shao (eq. 5), Tait equation of state (eq. 6), XSPH (eq. 7), and the
    optional Monaghan artificial viscosity and density diffusion. Also the hydrostatic start (eq. 16)
    and the time-step limits. */
+#include <stdint.h>
 #include <sphdem/kernel.h>
 #include <sphdem/grid.h>
 
@@ -35,15 +36,23 @@ typedef struct {
   PetscReal        pmin;   /* -sph_pressure_min [Pa], <= 0 */
   PetscBool        btension; /* -sph_boundary_tension: water in tension pulls on wall and body particles */
   PetscReal        g[3];   /* gravity, from the scene */
+  PetscReal        speed_bound; /* the water's speeds stay below speed_bound c0 (the time loop's guard; default 1) */
   /* derived */
   PetscBool        active; /* the scene holds water */
   PetscReal        dp, h, B, eta2, gmag;
   SphKernel        kernel;
   /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH
      velocity correction. Set 1 (ghosts) has none: its owner computes them, and the ghosts' share of
-     a pair goes to a small scratch of one run of cells (gscr) that nobody reads. */
-  PetscReal       *acc[2], *drho[2], *xsph[2];
+     a pair goes to a small scratch of one run of cells (gscr, gxscr) that nobody reads.
+     The XSPH correction is a fixed-point integer, in units of xsph_unit m/s: each pair's term is
+     rounded to an integer and the sums are integer sums, so they do not depend on the order of the
+     pairs, which depends on the decomposition (12 B per particle instead of 24, with the same
+     agreement between rank counts as the double sums; a float sum would not have it). */
+  PetscReal       *acc[2], *drho[2];
+  int32_t         *xsph[2];
   PetscReal       *gscr;
+  int32_t         *gxscr;
+  PetscReal        xsph_q, xsph_unit; /* quanta per m/s (a power of 2) and its inverse */
   /* p / rho^2 and 1 / rho, per sweep, in single precision: inputs of the pair terms (evaluated in
      double), rounded alike on a particle's owner and on every rank that holds it as a ghost */
   float           *P[2], *ir[2];

@@ -25,7 +25,7 @@ typedef struct {
   PetscInt64  *id;
   PetscInt    *body;        /* body index (scenes with bodies only, else NULL) */
   PetscSF      sf;
-  MPI_Datatype vec3;
+  MPI_Datatype vec3, int3;  /* 3 reals, 3 int32_t */
   PetscInt    *sendbuf, *recvbuf; /* (index, cell) pairs */
   PetscInt     sendcap, recvcap;
   PetscInt    *scount, *rcount;   /* [nnbr] particles to and from each neighbour */
@@ -43,7 +43,7 @@ PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *
 PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
 /* Refresh ghost density and pressure only (after the boundary particles' were extrapolated). */
 PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
-/* Copy a 3-vector per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
-   [ng][3]) of the last build. */
-PETSC_EXTERN PetscErrorCode SphHaloBcastVec3(SphHalo *, const PetscReal *owned, PetscReal *ghosts);
+/* Copy 3 integers per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
+   [ng][3]) of the last build: the fixed-point XSPH corrections (fluid.h). */
+PETSC_EXTERN PetscErrorCode SphHaloBcastInt3(SphHalo *, const int32_t *owned, int32_t *ghosts);
 #endif
