@@ -134,7 +134,7 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
           if (r2 >= s2) continue;
           const PetscReal W = SphKernelW(K, kt, PetscSqrtReal(r2)), rw = B->rho[j] * W;
           sw += W;
-          spw += B->p[j] * W;
+          spw += SphFluidPressure(fl, B->rho[j]) * W;
           sr[0] += rw * dx;
           sr[1] += rw * dy;
           sr[2] += rw * dz;
@@ -144,7 +144,6 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
       /* no water in reach: rest density, no pressure */
       PetscReal p = sw > tiny ? (spw + ge[0] * sr[0] + ge[1] * sr[1] + ge[2] * sr[2]) / sw : 0.0;
       if (p < 0) p = 0; /* a wall never pulls on the water (as the dynamic rule's rho0 floor) */
-      f->p[i]   = p;
       f->rho[i] = rho0 * PetscPowReal(1.0 + p * iB, ig); /* eq. 6 inverted */
     }
   }

@@ -88,7 +88,6 @@ PetscErrorCode SphCheckpointWrite(SphCheckpoint *ck, SphSim *sim)
     PetscCall(SphH5WriteDataset(fid, dxpl, "position", F64, D, 3, Nh, o, n, f.x, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "velocity", F64, D, 3, Nh, o, n, f.v, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "density", F64, D, 1, Nh, o, n, f.rho, fname));
-    PetscCall(SphH5WriteDataset(fid, dxpl, "pressure", F64, D, 1, Nh, o, n, f.p, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "mass", F64, D, 1, Nh, o, n, f.m, fname));
     for (PetscInt i = 0; i < f.n; i++) ibuf[i] = (int32_t)f.kind[i];
     PetscCall(SphH5WriteDataset(fid, dxpl, "kind", I32, NI32, 1, Nh, o, n, ibuf, fname));
@@ -204,7 +203,6 @@ PetscErrorCode SphCheckpointRead(SphCheckpoint *ck, SphSim *sim)
   PetscCall(SphH5ReadDataset(fid, dxpl, "position", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.x, fname));
   PetscCall(SphH5ReadDataset(fid, dxpl, "velocity", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.v, fname));
   PetscCall(SphH5ReadDataset(fid, dxpl, "density", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.rho, fname));
-  PetscCall(SphH5ReadDataset(fid, dxpl, "pressure", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.p, fname));
   PetscCall(SphH5ReadDataset(fid, dxpl, "mass", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.m, fname));
   PetscCall(SphH5ReadDataset(fid, dxpl, "kind", H5T_NATIVE_INT32, 1, (hsize_t)off, (hsize_t)n, ibuf, fname));
   for (PetscInt64 i = 0; i < n; i++) f.kind[i] = ibuf[i];

@@ -402,7 +402,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     for (PetscInt i = 0; i < set[s].n; i++) {
       const PetscReal ir = 1.0 / set[s].rho[i];
       fl->ir[s][i] = (float)ir;
-      fl->P[s][i]  = (float)(set[s].p[i] * ir * ir);
+      fl->P[s][i]  = (float)(SphFluidPressure(fl, set[s].rho[i]) * ir * ir);
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
       fl->xf[s][i] = (float)set[s].x[3 * i];

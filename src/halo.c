@@ -28,7 +28,7 @@ PetscErrorCode SphHaloDestroy(SphHalo *h)
 {
   PetscFunctionBeginUser;
   PetscCall(HaloFreeTopology(h));
-  PetscCall(PetscFree4(h->x, h->v, h->rho, h->p));
+  PetscCall(PetscFree3(h->x, h->v, h->rho));
   PetscCall(PetscFree4(h->m, h->kind, h->cell, h->id));
   PetscCall(PetscFree(h->body));
   PetscCall(PetscFree(h->sendbuf));
@@ -94,11 +94,11 @@ static PetscErrorCode HaloReserve(SphHalo *h, PetscInt ng, PetscBool bodies)
 {
   PetscFunctionBeginUser;
   if (ng <= h->cap && (!bodies || h->body)) PetscFunctionReturn(0);
-  PetscCall(PetscFree4(h->x, h->v, h->rho, h->p));
+  PetscCall(PetscFree3(h->x, h->v, h->rho));
   PetscCall(PetscFree4(h->m, h->kind, h->cell, h->id));
   PetscCall(PetscFree(h->body));
   h->cap = ng + ng / 10 + 64;
-  PetscCall(PetscMalloc4(3 * h->cap, &h->x, 3 * h->cap, &h->v, h->cap, &h->rho, h->cap, &h->p));
+  PetscCall(PetscMalloc3(3 * h->cap, &h->x, 3 * h->cap, &h->v, h->cap, &h->rho));
   PetscCall(PetscMalloc4(h->cap, &h->m, h->cap, &h->kind, h->cap, &h->cell, h->cap, &h->id));
   if (bodies) PetscCall(PetscMalloc1(h->cap, &h->body));
   PetscFunctionReturn(0);
@@ -208,8 +208,6 @@ static PetscErrorCode BcastDensity(SphHalo *h, const SphFields *f)
   PetscFunctionBeginUser;
   PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->rho, h->rho, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, f->p, h->p, MPI_REPLACE));
   PetscFunctionReturn(0);
 }
 

@@ -37,8 +37,9 @@ struct _n_SphIO {
   FILE       *csv; /* rank 0 only */
   PetscInt    nout, maxout;
   SphIOEntry *out;       /* every written step, for rewriting the XDMF index */
-  int32_t    *ibuf;      /* scratch for kind and rank, converted to int32, grown on demand */
-  PetscInt    ibuf_size; /* entries */
+  PetscReal  *buf;       /* scratch of one value per particle, grown on demand: the pressure, and as int32_t
+                            kind, rank and body */
+  PetscInt    buf_size;  /* entries */
   PetscBool   restart;   /* SphIOSetHistory: continue a run from time t_restart */
   PetscReal   t_restart;
 };
@@ -299,7 +300,7 @@ static int WriteXdmf(SphIO io)
   return 0;
 }
 
-PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const SphFields *f)
+PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const SphFields *f, const SphFluid *fl)
 {
   char        fname[PETSC_MAX_PATH_LEN];
   SphIOEntry *e;
@@ -312,7 +313,7 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
   if (io->none) PetscFunctionReturn(0);
   PetscCheck(io->setup, io->comm, PETSC_ERR_ORDER, "Call SphIOSetUp() before SphIOWriteParticles()");
   PetscCheck(f->n >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Negative particle count %" PetscInt_FMT, f->n);
-  PetscCheck(f->n == 0 || (f->x && f->v && f->rho && f->p && f->m && f->kind && f->id), PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "SphFields is missing a field written to HDF5");
+  PetscCheck(f->n == 0 || (f->x && f->v && f->rho && f->m && f->kind && f->id), PETSC_COMM_SELF, PETSC_ERR_ARG_NULL, "SphFields is missing a field written to HDF5");
   PetscCall(PetscLogEventBegin(SPH_Output, 0, 0, 0, 0));
 
   nloc = f->n;
@@ -336,10 +337,10 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
   PetscCall(PetscSNPrintf(e->file, sizeof(e->file), "particles_%05" PetscInt_FMT ".h5", io->nout));
   PetscCall(PetscSNPrintf(fname, sizeof(fname), "%s/%s", io->dir, e->file));
 
-  if (f->n > io->ibuf_size) {
-    PetscCall(PetscFree(io->ibuf));
-    PetscCall(PetscMalloc1(f->n, &io->ibuf));
-    io->ibuf_size = f->n;
+  if (f->n > io->buf_size) {
+    PetscCall(PetscFree(io->buf));
+    PetscCall(PetscMalloc1(f->n, &io->buf));
+    io->buf_size = f->n;
   }
 
   SphH5Call(fapl = H5Pcreate(H5P_FILE_ACCESS), fname);
@@ -359,19 +360,22 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
     PetscCall(SphH5WriteDataset(fid, dxpl, "position", F64, D, 3, N, o, n, f->x, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "velocity", F64, D, 3, N, o, n, f->v, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "density", F64, D, 1, N, o, n, f->rho, fname));
-    PetscCall(SphH5WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, f->p, fname));
+    int32_t *ibuf = (int32_t *)io->buf;
+
+    for (PetscInt i = 0; i < f->n; i++) io->buf[i] = (fl && fl->active) ? SphFluidPressure(fl, f->rho[i]) : 0.0;
+    PetscCall(SphH5WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, io->buf, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "mass", F64, D, 1, N, o, n, f->m, fname));
     /* int32 copies keep the file layout independent of PetscInt's width and let HDF5 stay
        collective (a type conversion would make it fall back to independent I/O) */
-    for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->kind[i];
-    PetscCall(SphH5WriteDataset(fid, dxpl, "kind", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    for (PetscInt i = 0; i < f->n; i++) ibuf[i] = (int32_t)f->kind[i];
+    PetscCall(SphH5WriteDataset(fid, dxpl, "kind", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, ibuf, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, N, o, n, f->id, fname));
-    if (f->rank) for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->rank[i];
-    else for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)io->rank;
-    PetscCall(SphH5WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+    if (f->rank) for (PetscInt i = 0; i < f->n; i++) ibuf[i] = (int32_t)f->rank[i];
+    else for (PetscInt i = 0; i < f->n; i++) ibuf[i] = (int32_t)io->rank;
+    PetscCall(SphH5WriteDataset(fid, dxpl, "rank", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, ibuf, fname));
     if (f->body) { /* scenes with bodies: each particle's body index, -1 for fluid and walls */
-      for (PetscInt i = 0; i < f->n; i++) io->ibuf[i] = (int32_t)f->body[i];
-      PetscCall(SphH5WriteDataset(fid, dxpl, "body", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, io->ibuf, fname));
+      for (PetscInt i = 0; i < f->n; i++) ibuf[i] = (int32_t)f->body[i];
+      PetscCall(SphH5WriteDataset(fid, dxpl, "body", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, ibuf, fname));
     }
     PetscCall(SphH5WriteAttribute(fid, "time", F64, D, &time64, fname));
     PetscCall(SphH5WriteAttribute(fid, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step64, fname));
@@ -437,7 +441,7 @@ PetscErrorCode SphIODestroy(SphIO *io)
   }
   PetscCall(PetscStrncpy(dir, (*io)->dir, sizeof(dir)));
   PetscCall(PetscFree((*io)->out));
-  PetscCall(PetscFree((*io)->ibuf));
+  PetscCall(PetscFree((*io)->buf));
   PetscCall(PetscFree(*io));
   /* reported after freeing so that a full disk does not also leak */
   PetscCheck(!cerr, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot close %s/diagnostics.csv: %s", dir, strerror(err));

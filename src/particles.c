@@ -17,7 +17,6 @@ static const SphFieldSpec sph_fields[] = {
   {SPH_FIELD_POSITION, 3, PETSC_REAL},
   {SPH_FIELD_VELOCITY, 3, PETSC_REAL},
   {SPH_FIELD_DENSITY,  1, PETSC_REAL},
-  {SPH_FIELD_PRESSURE, 1, PETSC_REAL},
   {SPH_FIELD_MASS,     1, PETSC_REAL},
   {SPH_FIELD_KIND,     1, PETSC_INT },
   /* registered only in scenes with rigid bodies (a scene without them carries no body fields) */
@@ -90,7 +89,6 @@ PetscErrorCode SphParticlesGetFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_POSITION, NULL, NULL, (void **)&f->x));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_VELOCITY, NULL, NULL, (void **)&f->v));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_DENSITY, NULL, NULL, (void **)&f->rho));
-  PetscCall(DMSwarmGetField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
   PetscCall(DMSwarmGetField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
   if (ps->with_bodies) {
@@ -117,7 +115,6 @@ PetscErrorCode SphParticlesRestoreFields(SphParticles *ps, SphFields *f)
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_POSITION, NULL, NULL, (void **)&f->x));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_VELOCITY, NULL, NULL, (void **)&f->v));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_DENSITY, NULL, NULL, (void **)&f->rho));
-  PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_PRESSURE, NULL, NULL, (void **)&f->p));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_MASS, NULL, NULL, (void **)&f->m));
   PetscCall(DMSwarmRestoreField(sw, SPH_FIELD_KIND, NULL, NULL, (void **)&f->kind));
   if (ps->with_bodies) {

@@ -209,11 +209,7 @@ static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const Sp
   if (sc->nfluid) {
     const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
     em->f.rho[k] = SphFluidHydrostaticDensity(fl, depth);
-    em->f.p[k]   = SphFluidPressure(fl, em->f.rho[k]);
-  } else { /* no water: the surface particles are DEM spheres only */
-    em->f.rho[k] = fl->rho0;
-    em->f.p[k]   = 0;
-  }
+  } else em->f.rho[k] = fl->rho0; /* no water: the surface particles are DEM spheres only */
   em->f.m[k]      = mass;
   em->f.kind[k] = kind;
   em->f.id[k]   = id;

@@ -50,7 +50,7 @@ PetscErrorCode SphTSView(SphTS *ts, PetscViewer v)
 
 static inline SphPairSet OwnedSet(const SphFields *f)
 {
-  SphPairSet s = {f->n, f->x, f->v, f->rho, f->p, f->m, f->kind};
+  SphPairSet s = {f->n, f->x, f->v, f->rho, f->m, f->kind};
   return s;
 }
 
@@ -65,7 +65,7 @@ static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu,
   PetscCall(SphHaloUpdate(h, f));
   if (sim->has_fluid) {
     set[0] = OwnedSet(f);
-    set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->p, h->m, h->kind};
+    set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->m, h->kind};
     if (sim->boundary.active) {
       PetscCall(SphBoundaryExtrapolate(&sim->boundary, &sim->fluid, &sim->grid, set, f, &sim->bodies));
       PetscCall(SphHaloUpdateDensity(h, f));
@@ -147,7 +147,6 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
     ts->drho[i] = (float)(f->rho[i] - rho); /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
-    f->p[i] = SphFluidPressure(fl, f->rho[i]);
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
   PetscCall(MoveBodies(sim, f, dt, PETSC_TRUE));
@@ -204,7 +203,6 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
         }
       }
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
-    f->p[i] = SphFluidPressure(fl, f->rho[i]);
   }
   *amax = PetscSqrtReal(a2max);
   *nbad = bad;
@@ -281,7 +279,7 @@ static PetscErrorCode WriteOutput(SphSim *sim)
 
   PetscFunctionBeginUser;
   PetscCall(SphParticlesGetFields(&sim->ps, &f));
-  PetscCall(SphIOWriteParticles(sim->io, sim->ts.t, sim->ts.step, &f));
+  PetscCall(SphIOWriteParticles(sim->io, sim->ts.t, sim->ts.step, &f, &sim->fluid));
   PetscCall(SphParticlesRestoreFields(&sim->ps, &f));
   PetscFunctionReturn(0);
 }

@@ -43,7 +43,7 @@ def expected(ids, t):
         "position": np.stack([1e-3 * d, 2e-3 * d, 3e-3 * d], axis=1),
         "velocity": np.stack([d + 0.5, -d, 0.25 * d], axis=1),
         "density": 1000 + d,
-        "pressure": 100 * d + 1000 * t,
+        "pressure": 1e5 * (((1000 + d) / 1000) ** 7 - 1),  # test_io's equation of state of the density
         "mass": 1e-3 * (1 + d),
         "kind": (ids % 3).astype(np.int32),
     }
@@ -82,8 +82,10 @@ def check_particles(path, k, counts):
             fail(f"{path}: /id not in the order the ranks wrote it (offsets by exclusive prefix sum)")
         for name, val in expected(ids, t).items():
             got = f[name][...]
-            if not np.allclose(got, val, rtol=1e-14, atol=0):
-                bad = tuple(int(i) for i in np.argwhere(~np.isclose(got, val, rtol=1e-14, atol=0))[0])
+            # the pressure within the round-off of (rho/rho0)^7 (a few 1e-16 of it, times B = 1e5 Pa)
+            atol = 1e-8 if name == "pressure" else 0
+            if not np.allclose(got, val, rtol=1e-14, atol=atol):
+                bad = tuple(int(i) for i in np.argwhere(~np.isclose(got, val, rtol=1e-14, atol=atol))[0])
                 fail(f"{path}: /{name} wrong at {bad}: {got[bad]} vs {val[bad]}")
         rank = f["rank"][...]
         # rank r's block starts at the sum of the counts of ranks < r

@@ -6,10 +6,11 @@
    - more precisely, the ghosts are exactly the particles of the other ranks' cells that touch
      (26-neighbourhood) a cell owned by this rank: none missing, none extra, none twice;
    - no ghost is also owned;
-   - each ghost's position, velocity, density, pressure, mass and kind equal its owner's exactly,
+   - each ghost's position, velocity, density, mass and kind equal its owner's exactly (the pressure
+     is not stored: SphFluidPressure of the density),
      its cell is the cell of its position and that cell's owner is the ghost's owner rank;
    - the grid's cell lists hold every ghost cell as one contiguous run of the ghost set;
-   - after the owners change position, velocity, density and pressure, SphHaloUpdate alone brings
+   - after the owners change position, velocity and density, SphHaloUpdate alone brings
      every ghost to the new values exactly;
    - all of the above again after every particle moved by 0.3 of the box (most change cell, many
      change rank) and a second SphDomainUpdate rebuilt the halo;
@@ -51,7 +52,6 @@ static PetscErrorCode CheckGhosts(MPI_Comm comm, const SphGrid *grid, const SphH
       PetscCheck(halo->v[3 * k + d] == G->v[3 * id + d], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": v[%d] = %.17g, owner (rank %" PetscInt_FMT ") has %.17g", stage, rank, id, d, (double)halo->v[3 * k + d], G->owner[id], (double)G->v[3 * id + d]);
     }
     PetscCheck(halo->rho[k] == G->rho[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": rho = %.17g, owner has %.17g", stage, rank, id, (double)halo->rho[k], (double)G->rho[id]);
-    PetscCheck(halo->p[k] == G->p[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": p = %.17g, owner has %.17g", stage, rank, id, (double)halo->p[k], (double)G->p[id]);
     PetscCheck(halo->m[k] == G->m[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": m = %.17g, owner has %.17g", stage, rank, id, (double)halo->m[k], (double)G->m[id]);
     PetscCheck(halo->kind[k] == G->kind[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] ghost %" PetscInt64_FMT ": kind = %" PetscInt_FMT ", owner has %" PetscInt_FMT, stage, rank, id, halo->kind[k], G->kind[id]);
   }
@@ -126,7 +126,6 @@ int main(int argc, char **argv)
     const PetscInt64 i = f.id[k];
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = TestUniform(i, 6 + d) - 0.5;
     f.rho[k] = 1000.0 + 10.0 * TestUniform(i, 4);
-    f.p[k]   = SphFluidPressure(&fl, f.rho[k]);
     f.m[k]   = 0.064 * (1.0 + 0.1 * TestUniform(i, 5));
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
@@ -147,7 +146,6 @@ int main(int argc, char **argv)
       f.v[3 * i + d] = 2.0 * f.v[3 * i + d] + (PetscReal)id;
     }
     f.rho[i] += 1.0 + 1e-3 * (PetscReal)id;
-    f.p[i] = SphFluidPressure(&fl, f.rho[i]);
   }
   PetscCall(SphHaloUpdate(&halo, &f));
   {
@@ -156,7 +154,7 @@ int main(int argc, char **argv)
     PetscCall(TestGatherAll(comm, &f, N, &G));
     for (PetscInt q = 0; q < halo.ng && bad < 0; q++) {
       const PetscInt64 id = halo.id[q];
-      if (halo.rho[q] != G.rho[id] || halo.p[q] != G.p[id]) bad = q;
+      if (halo.rho[q] != G.rho[id]) bad = q;
       for (int d = 0; d < 3; d++) if (halo.x[3 * q + d] != G.x[3 * id + d] || halo.v[3 * q + d] != G.v[3 * id + d]) bad = q;
     }
     PetscCheck(bad < 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] after the owners changed, SphHaloUpdate left ghost %" PetscInt64_FMT " stale: rho %.17g (owner %.17g), x0 %.17g (owner %.17g)", rank, halo.id[bad], (double)halo.rho[bad], (double)G.rho[halo.id[bad]], (double)halo.x[3 * bad], (double)G.x[3 * halo.id[bad]]);

@@ -29,7 +29,6 @@ static void Fill(SphFields *f, PetscInt64 off, PetscInt64 nglob, PetscBool rever
     f->v[3 * i + 1] = -d;
     f->v[3 * i + 2] = 0.25 * d;
     f->rho[i]       = 1000 + d;
-    f->p[i]         = 100 * d + 1000 * t;
     f->m[i]         = 1e-3 * (1 + d);
     f->kind[i]      = (PetscInt)(id % 3);
     f->rank[i]      = rank;
@@ -40,6 +39,7 @@ int main(int argc, char **argv)
 {
   SphIO          io;
   SphFields      f;
+  SphFluid       fl;
   SphDiagnostics d;
   PetscMPIInt    rank, size;
   PetscInt64     off = 0, nglob = 0;
@@ -59,6 +59,12 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-test_empty", &empty, NULL));
 
   PetscCall(PetscMemzero(&f, sizeof(f)));
+  /* the equation of state the writer takes the pressure from (check_io.py: B = 1e5 Pa, rho0 = 1000, gamma = 7) */
+  PetscCall(PetscMemzero(&fl, sizeof(fl)));
+  fl.active = PETSC_TRUE;
+  fl.rho0   = 1000;
+  fl.gamma  = 7;
+  fl.B      = 1e5;
   f.n = LocalCount(rank, size);
   for (PetscMPIInt r = 0; r < size; r++) {
     if (r < rank) off += LocalCount(r, size);
@@ -67,7 +73,6 @@ int main(int argc, char **argv)
   PetscCall(PetscMalloc1(3 * f.n, &f.x));
   PetscCall(PetscMalloc1(3 * f.n, &f.v));
   PetscCall(PetscMalloc1(f.n, &f.rho));
-  PetscCall(PetscMalloc1(f.n, &f.p));
   PetscCall(PetscMalloc1(f.n, &f.m));
   PetscCall(PetscMalloc1(f.n, &f.kind));
   PetscCall(PetscMalloc1(f.n, &f.id));
@@ -84,7 +89,7 @@ int main(int argc, char **argv)
   PetscCall(SphIOOutputDue(io, 0, &due));
   PetscCheck(due == !none, PETSC_COMM_SELF, PETSC_ERR_PLIB, "First output due = %d, expected %d", (int)due, (int)!none);
   Fill(&f, off, nglob, PETSC_FALSE, 0, rank);
-  PetscCall(SphIOWriteParticles(io, 0, 0, &f));
+  PetscCall(SphIOWriteParticles(io, 0, 0, &f, &fl));
   if (!none && interval > 0) {
     PetscCall(SphIOOutputDue(io, 0.5 * interval, &due));
     PetscCheck(!due, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Output due before the interval has passed");
@@ -109,7 +114,7 @@ int main(int argc, char **argv)
   /* second output: ids permuted, rank array absent */
   Fill(&f, off, nglob, PETSC_TRUE, 0.5, rank);
   f.rank = NULL;
-  PetscCall(SphIOWriteParticles(io, 0.5, 10, &f));
+  PetscCall(SphIOWriteParticles(io, 0.5, 10, &f, &fl));
   f.rank = rankbuf;
   if (!none && interval > 0) {
     PetscCall(SphIOOutputDue(io, 0.5 + 0.5 * interval, &due));
@@ -127,7 +132,6 @@ int main(int argc, char **argv)
   PetscCall(PetscFree(f.x));
   PetscCall(PetscFree(f.v));
   PetscCall(PetscFree(f.rho));
-  PetscCall(PetscFree(f.p));
   PetscCall(PetscFree(f.m));
   PetscCall(PetscFree(f.kind));
   PetscCall(PetscFree(f.id));

@@ -1,7 +1,7 @@
 /* Unit test of the domain update (src/domain.c: binning, removal, SphParticlesMigrate, the cell sort
    and, with -test_repartition, the load-driven repartition), run on 1, 2 and 3 ranks.
    Every particle carries values that are a known function of its id: rho = 1000 + id,
-   mass = 1 + 1e-3 id, v = (id, -2 id, id/2 + 1), p = 7 id, kind = id % 3, and a deterministic pseudo-random position in the box.
+   mass = 1 + 1e-3 id, v = (id, -2 id, id/2 + 1), kind = id % 3, and a deterministic pseudo-random position in the box.
    After each SphDomainUpdate the test checks: the global count and SphDomain.nremoved, the sorted
    list of ids (gathered) against the expected one, every value and the position of every particle
    against its id, the cell sort (cell index non-decreasing over the owned particles, dom->cell and
@@ -43,11 +43,11 @@ typedef struct {
   PetscInt    *owner; /* [N] owner rank at the last check, -1 if gone */
 } Ctx;
 
-static void Values(PetscInt64 id, PetscReal v[3], PetscReal *rho, PetscReal *p, PetscReal *m, PetscInt *kind)
+static void Values(PetscInt64 id, PetscReal v[3], PetscReal *rho, PetscReal *m, PetscInt *kind)
 {
   const PetscReal d = (PetscReal)id;
   v[0] = d; v[1] = -2.0 * d; v[2] = 0.5 * d + 1.0;
-  *rho = 1000.0 + d; *p = 7.0 * d; *m = 1.0 + 1e-3 * d;
+  *rho = 1000.0 + d; *m = 1.0 + 1e-3 * d;
   *kind = (PetscInt)(id % 3);
 }
 
@@ -76,15 +76,15 @@ static PetscErrorCode CheckState(Ctx *c, const char *stage, PetscInt *arrived, P
   /* local: values, position, cell, owner, sort, cell lists */
   for (PetscInt i = 0; i < f.n; i++) {
     const PetscInt64 id = f.id[i];
-    PetscReal        v[3], rho, p, m;
+    PetscReal        v[3], rho, m;
     PetscInt         kind, cell;
     PetscCheck(id >= 0 && id < c->N && c->alive[id], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] slot %" PetscInt_FMT " holds id %" PetscInt64_FMT ", which should not exist", stage, c->rank, i, id);
-    Values(id, v, &rho, &p, &m, &kind);
+    Values(id, v, &rho, &m, &kind);
     for (int d = 0; d < 3; d++) {
       PetscCheck(f.x[3 * i + d] == c->X[3 * id + d], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT ": x[%d] = %.17g, expected %.17g", stage, c->rank, id, d, (double)f.x[3 * i + d], (double)c->X[3 * id + d]);
       PetscCheck(f.v[3 * i + d] == v[d], PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT ": v[%d] = %g, expected %g", stage, c->rank, id, d, (double)f.v[3 * i + d], (double)v[d]);
     }
-    PetscCheck(f.rho[i] == rho && f.p[i] == p && f.m[i] == m && f.kind[i] == kind, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT ": rho %.17g, p %.17g, m %.17g, kind %" PetscInt_FMT "; expected %.17g, %.17g, %.17g, %" PetscInt_FMT, stage, c->rank, id, (double)f.rho[i], (double)f.p[i], (double)f.m[i], f.kind[i], (double)rho, (double)p, (double)m, kind);
+    PetscCheck(f.rho[i] == rho && f.m[i] == m && f.kind[i] == kind, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT ": rho %.17g, m %.17g, kind %" PetscInt_FMT "; expected %.17g, %.17g, %" PetscInt_FMT, stage, c->rank, id, (double)f.rho[i], (double)f.m[i], f.kind[i], (double)rho, (double)m, kind);
     PetscCheck(f.rank[i] == c->rank, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT " has DMSwarm_rank %" PetscInt_FMT, stage, c->rank, id, f.rank[i]);
     cell = SphGridCellOf(&c->grid, &f.x[3 * i]);
     PetscCheck(cell >= 0 && c->grid.owner[cell] == c->rank, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: [%d] particle %" PetscInt64_FMT " lies in cell %" PetscInt_FMT ", owned by rank %" PetscInt_FMT, stage, c->rank, id, cell, cell >= 0 ? c->grid.owner[cell] : -99);
@@ -269,7 +269,7 @@ int main(int argc, char **argv)
   for (PetscInt64 i = 0; i < c.N; i++) {
     if (i % c.size != c.rank) continue;
     for (int d = 0; d < 3; d++) f.x[3 * k + d] = c.X[3 * i + d];
-    Values(i, &f.v[3 * k], &f.rho[k], &f.p[k], &f.m[k], &f.kind[k]);
+    Values(i, &f.v[3 * k], &f.rho[k], &f.m[k], &f.kind[k]);
     f.id[k]   = i;
     f.rank[k] = c.rank;
     k++;

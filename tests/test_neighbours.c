@@ -3,11 +3,12 @@
 
    A few thousand particles at deterministic pseudo-random positions in a box (the same set on every
    rank count: every rank generates all of them and keeps id % size == rank), about 15 % fixed and
-   3 % moving boundary particles, unit-ish densities, masses of about the box's volume per particle
-   (half of them equal; so that the kernel's weights m_j/rho_j W_ij sum to about 1, as in a fluid, which the
-   fixed-point XSPH sums assume), velocity v = x and a pressure p of
-   either sign (so that -sph_boundary_tension false, which bounds p/rho^2 below by 0 in pairs of a
-   fluid and a boundary particle, has pairs to act on). The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
+   3 % moving boundary particles, densities within 1 % of rho0, 40 % of them below it (so that their
+   pressure, the equation of state's, is negative and -sph_boundary_tension false, which bounds
+   p/rho^2 below by 0 in pairs of a fluid and a boundary particle, has pairs to act on), masses of
+   about rho0 times the box's volume per particle (half of them equal; so that the kernel's weights
+   m_j/rho_j W_ij sum to about 1, as in a fluid, which the fixed-point XSPH sums assume), and
+   velocity v = x. The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
    SphHaloUpdate, SphFluidComputeRates on {owned, ghosts}, with the laminar viscosity, artificial
    viscosity and density diffusion off and XSPH on (eps = 0.5), so that
      drho_i = sum_j m_j (x_i - x_j).(v_i - v_j) F(r_ij),
@@ -46,7 +47,7 @@ int main(int argc, char **argv)
   SphFields       f;
   SphPairSet      set[2];
   TestGlobal          G;
-  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04, pconst = 2.5;
+  const PetscReal lo[3] = {0, 0, 0}, hi[3] = {1.2, 0.8, 0.6}, g[3] = {0, 0, -9.81}, dp = 0.04;
   PetscInt        N = 3000;
   PetscReal       loc[8] = {0, 0, 0, 0, 0, 0, 0, 0}, glob[8], support2, errdr = 0, erracc = 0, errxs = 0, mumax_bf = 0, mumax_glob, mumax_bf_glob;
   PetscLogDouble  pl[4], pg[4];
@@ -71,10 +72,9 @@ int main(int argc, char **argv)
   for (PetscInt k = 0; k < f.n; k++) {
     const PetscInt64 i = f.id[k];
     for (int d = 0; d < 3; d++) f.v[3 * k + d] = f.x[3 * k + d];
-    f.rho[k] = 1.0 + 0.2 * TestUniform(i, 4);
-    f.p[k]   = pconst * (2.0 * TestUniform(i, 6) - 0.8); /* 40 % in tension */
+    f.rho[k] = fl.rho0 * (1.0 + 0.01 * (2.0 * TestUniform(i, 4) - 0.8)); /* 40 % below rho0: in tension */
     /* half of them of one mass, so that the sweep's branch for pairs of equal masses (XSPH) is tested too */
-    f.m[k]   = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N * (TestUniform(i, 5) < 0.5 ? 1.1 : 1.0 + 0.2 * TestUniform(i, 7));
+    f.m[k]   = fl.rho0 * (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N * (TestUniform(i, 5) < 0.5 ? 1.1 : 1.0 + 0.2 * TestUniform(i, 7));
   }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
 
@@ -82,8 +82,8 @@ int main(int argc, char **argv)
   PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 0));
   PetscCall(SphParticlesGetFields(&ps, &f));
   PetscCall(SphHaloUpdate(&halo, &f));
-  set[0] = (SphPairSet){f.n, f.x, f.v, f.rho, f.p, f.m, f.kind};
-  set[1] = (SphPairSet){halo.ng, halo.x, halo.v, halo.rho, halo.p, halo.m, halo.kind};
+  set[0] = (SphPairSet){f.n, f.x, f.v, f.rho, f.m, f.kind};
+  set[1] = (SphPairSet){halo.ng, halo.x, halo.v, halo.rho, halo.m, halo.kind};
   PetscCall(SphFluidComputeRates(&fl, &grid, set, PETSC_TRUE));
 
   /* brute force over all particles for the owned ones */
@@ -97,7 +97,7 @@ int main(int argc, char **argv)
       const PetscInt64 a = f.id[i];
       /* p/rho^2 rounded to single precision as the sweep keeps it (fluid.h), so that this
          comparison tests the pair set and the pair terms to 1e-10, not that rounding */
-      const PetscReal  Pa = (float)(G.p[a] * (1.0 / G.rho[a]) * (1.0 / G.rho[a]));
+      const PetscReal  Pa = (float)(SphFluidPressure(&fl, G.rho[a]) * (1.0 / G.rho[a]) * (1.0 / G.rho[a]));
       for (PetscInt64 b = 0; b < N; b++) {
         if (b == a) continue;
         const PetscReal dx = G.x[3 * a] - G.x[3 * b], dy = G.x[3 * a + 1] - G.x[3 * b + 1], dz = G.x[3 * a + 2] - G.x[3 * b + 2];
@@ -106,7 +106,7 @@ int main(int argc, char **argv)
         if (G.kind[a] != SPH_KIND_FLUID && G.kind[b] != SPH_KIND_FLUID) continue;
         const PetscReal F = SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
         const PetscReal vdr = (G.v[3 * a] - G.v[3 * b]) * dx + (G.v[3 * a + 1] - G.v[3 * b + 1]) * dy + (G.v[3 * a + 2] - G.v[3 * b + 2]) * dz;
-        const PetscReal Pb = (float)(G.p[b] * (1.0 / G.rho[b]) * (1.0 / G.rho[b]));
+        const PetscReal Pb = (float)(SphFluidPressure(&fl, G.rho[b]) * (1.0 / G.rho[b]) * (1.0 / G.rho[b]));
         const PetscBool mixed = (PetscBool)(G.kind[a] != SPH_KIND_FLUID || G.kind[b] != SPH_KIND_FLUID);
         const PetscReal pij = (mixed && !fl.btension) ? PetscMax(Pa, 0.0) + PetscMax(Pb, 0.0) : Pa + Pb;
         if (mixed && (Pa < 0 || Pb < 0)) loc[5] += 1; /* pairs where the option matters */

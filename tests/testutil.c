@@ -22,7 +22,7 @@ PetscErrorCode TestGatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Test
 {
   PetscMPIInt  rank, size, n = (PetscMPIInt)f->n, *cnt, *dsp, *cnt3, *dsp3, tot = 0;
   PetscInt64  *id;
-  PetscReal   *x, *v, *rho, *p, *m;
+  PetscReal   *x, *v, *rho, *m;
   PetscInt    *kind, *seen;
 
   PetscFunctionBeginUser;
@@ -37,16 +37,15 @@ PetscErrorCode TestGatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Test
     tot += cnt[r];
   }
   PetscCheck(tot == N, comm, PETSC_ERR_PLIB, "%d particles after the domain update, expected %" PetscInt_FMT, tot, N);
-  PetscCall(PetscMalloc7(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &p, tot, &m, tot, &kind));
+  PetscCall(PetscMalloc6(tot, &id, 3 * tot, &x, 3 * tot, &v, tot, &rho, tot, &m, tot, &kind));
   PetscCallMPI(MPI_Allgatherv(f->id, n, MPIU_INT64, id, cnt, dsp, MPIU_INT64, comm));
   PetscCallMPI(MPI_Allgatherv(f->x, 3 * n, MPIU_REAL, x, cnt3, dsp3, MPIU_REAL, comm));
   PetscCallMPI(MPI_Allgatherv(f->v, 3 * n, MPIU_REAL, v, cnt3, dsp3, MPIU_REAL, comm));
   PetscCallMPI(MPI_Allgatherv(f->rho, n, MPIU_REAL, rho, cnt, dsp, MPIU_REAL, comm));
-  PetscCallMPI(MPI_Allgatherv(f->p, n, MPIU_REAL, p, cnt, dsp, MPIU_REAL, comm));
   PetscCallMPI(MPI_Allgatherv(f->m, n, MPIU_REAL, m, cnt, dsp, MPIU_REAL, comm));
   PetscCallMPI(MPI_Allgatherv(f->kind, n, MPIU_INT, kind, cnt, dsp, MPIU_INT, comm));
   G->N = N;
-  PetscCall(PetscMalloc7(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->p, N, &G->m, N, &G->kind, N, &G->owner));
+  PetscCall(PetscMalloc6(3 * N, &G->x, 3 * N, &G->v, N, &G->rho, N, &G->m, N, &G->kind, N, &G->owner));
   PetscCall(PetscCalloc1(N, &seen));
   for (PetscMPIInt r = 0; r < size; r++)
     for (PetscInt k = dsp[r]; k < dsp[r] + cnt[r]; k++) {
@@ -55,10 +54,10 @@ PetscErrorCode TestGatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Test
       PetscCheck(!seen[i], comm, PETSC_ERR_PLIB, "Particle %" PetscInt64_FMT " is owned twice (ranks %" PetscInt_FMT " and %d)", i, G->owner[i], r);
       seen[i] = 1;
       for (int d = 0; d < 3; d++) { G->x[3 * i + d] = x[3 * k + d]; G->v[3 * i + d] = v[3 * k + d]; }
-      G->rho[i] = rho[k]; G->p[i] = p[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
+      G->rho[i] = rho[k]; G->m[i] = m[k]; G->kind[i] = kind[k]; G->owner[i] = r;
     }
   PetscCall(PetscFree(seen));
-  PetscCall(PetscFree7(id, x, v, rho, p, m, kind));
+  PetscCall(PetscFree6(id, x, v, rho, m, kind));
   PetscCall(PetscFree4(cnt, dsp, cnt3, dsp3));
   PetscFunctionReturn(0);
 }
@@ -66,7 +65,7 @@ PetscErrorCode TestGatherAll(MPI_Comm comm, const SphFields *f, PetscInt N, Test
 PetscErrorCode TestGlobalFree(TestGlobal *G)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscFree7(G->x, G->v, G->rho, G->p, G->m, G->kind, G->owner));
+  PetscCall(PetscFree6(G->x, G->v, G->rho, G->m, G->kind, G->owner));
   PetscFunctionReturn(0);
 }
 

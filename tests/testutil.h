@@ -14,7 +14,7 @@ SphKind TestKindOf(PetscInt64 id);
 /* All particles on every rank, indexed by id, and their owner rank. */
 typedef struct {
   PetscInt   N;
-  PetscReal *x, *v, *rho, *p, *m;
+  PetscReal *x, *v, *rho, *m;
   PetscInt  *kind, *owner;
 } TestGlobal;
 

@@ -14,7 +14,7 @@ PETSC_EXTERN const char *const SphDiffusionTypes[];
 /* One set of particles seen by the pair sweep (set 0: owned, set 1: ghosts). */
 typedef struct {
   PetscInt         n;
-  const PetscReal *x, *v, *rho, *p, *m;
+  const PetscReal *x, *v, *rho, *m; /* the pressure is SphFluidPressure(rho) */
   const PetscInt  *kind;
 } SphPairSet;
 

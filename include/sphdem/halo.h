@@ -20,7 +20,7 @@ typedef struct {
   /* ghosts, rebuilt each step */
   PetscInt     ng, cap;
   PetscReal   *x, *v;       /* [ng][3] */
-  PetscReal   *rho, *p, *m;
+  PetscReal   *rho, *m;
   PetscInt    *kind, *cell;
   PetscInt64  *id;
   PetscInt    *body;        /* body index (scenes with bodies only, else NULL) */
@@ -39,9 +39,9 @@ PETSC_EXTERN PetscErrorCode SphHaloSetUpTopology(SphHalo *, const SphGrid *);
 /* After migration and the cell sort: choose the ghosts, build the SF, fetch every ghost field, and
    add the ghost cells to the grid's cell lists. f: owned fields, checked out. */
 PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *f);
-/* Refresh ghost position, velocity, density and pressure from their owners. */
+/* Refresh ghost position, velocity and density from their owners. */
 PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
-/* Refresh ghost density and pressure only (after the boundary particles' were extrapolated). */
+/* Refresh ghost density only (after the boundary particles' were extrapolated). */
 PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
 /* Copy 3 integers per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
    [ng][3]) of the last build: the fixed-point XSPH corrections (fluid.h). */

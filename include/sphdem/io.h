@@ -3,6 +3,7 @@
 /* Output: one HDF5 file per output step written collectively by all ranks, one XDMF file that
    ParaView opens as a time series, and the diagnostics CSV (rank 0). */
 #include <sphdem/particles.h>
+#include <sphdem/fluid.h>
 
 typedef struct {
   PetscReal time, dt;
@@ -26,8 +27,9 @@ PETSC_EXTERN PetscErrorCode SphIOView(SphIO, PetscViewer);
 /* Is an output due at time t? Sets *due. */
 PETSC_EXTERN PetscErrorCode SphIOOutputDue(SphIO, PetscReal t, PetscBool *due);
 /* Write D/particles_NNNNN.h5 from the owned particles in f (collective) and rewrite D/sphdem.xmf.
-   Advances the next output time. */
-PETSC_EXTERN PetscErrorCode SphIOWriteParticles(SphIO, PetscReal t, PetscInt step, const SphFields *f);
+   Advances the next output time. The pressure written is fl's equation of state of the density
+   (SphFluidPressure; 0 where fl is NULL or holds no water): particles do not store it. */
+PETSC_EXTERN PetscErrorCode SphIOWriteParticles(SphIO, PetscReal t, PetscInt step, const SphFields *f, const SphFluid *fl);
 /* Append one row to D/diagnostics.csv (rank 0 writes; values must already be global). */
 PETSC_EXTERN PetscErrorCode SphIOWriteDiagnostics(SphIO, const SphDiagnostics *);
 /* Checkpoints (checkpoint.h): the steps written so far (time, global particle count, whether the

@@ -14,7 +14,6 @@ PETSC_EXTERN const char *const SphKindNames[];
 #define SPH_FIELD_POSITION "position" /* [n][3] m       */
 #define SPH_FIELD_VELOCITY "velocity" /* [n][3] m/s     */
 #define SPH_FIELD_DENSITY  "density"  /* kg/m^3         */
-#define SPH_FIELD_PRESSURE "pressure" /* Pa             */
 #define SPH_FIELD_MASS     "mass"     /* kg             */
 #define SPH_FIELD_KIND     "kind"     /* SphKind        */
 /* Scenes with rigid bodies only: */
@@ -27,8 +26,7 @@ typedef struct {
   PetscInt    n;      /* owned particles */
   PetscReal  *x;      /* [n][3] */
   PetscReal  *v;      /* [n][3] */
-  PetscReal  *rho;
-  PetscReal  *p;
+  PetscReal  *rho;    /* the pressure is not stored: it is the equation of state of rho (SphFluidPressure) */
   PetscReal  *m;
   PetscInt   *kind;
   PetscInt64 *id;
