@@ -7,7 +7,9 @@ the surge rides 2-3 dp above the floor, so no height limit is applied. Time and
 front are scaled as in the data: T = t sqrt(2 g / a), Z = x / a.
 
 usage: plot_front.py OUT_DIR [--a 0.1] [--dp 0.005] [--png doc/figures/dam_break_front.png]
-Prints the relative error at each experimental point with T <= 3 and writes a CSV beside the PNG.
+Prints the relative error at each experimental point with T <= 3, and the largest distance of the
+front from the band the experiments span (they differ among themselves by up to 10 %), and writes a
+CSV beside the PNG.
 """
 import argparse
 import os
@@ -29,6 +31,29 @@ def front(pos, kind, dp):
         if x[k] - x[k - 3] <= dp:
             return x[k]
     return x[-1]
+
+
+def band_error(T, Z, ref, tmax=3.0):
+    """Distance of the computed front from the band [min, max] of the experiments at each computed
+    time, relative to the nearer edge (0 inside). Each experiment is interpolated only within its
+    own time range; times where fewer than two have data are skipped. Returns the largest distance,
+    the largest spread (max - min) / min of the experiments themselves, and the time range used."""
+    curves = []
+    for fn in ref.values():
+        r = np.genfromtxt(os.path.join(sphio.data_dir(), fn), delimiter=",", skip_header=1)
+        curves.append(r[np.argsort(r[:, 0])])
+    worst, spread, used = 0.0, 0.0, []
+    for t, z in zip(T, Z):
+        if t > tmax or not np.isfinite(z):
+            continue
+        zs = [np.interp(t, c[:, 0], c[:, 1]) for c in curves if c[0, 0] <= t <= c[-1, 0]]
+        if len(zs) < 2:
+            continue
+        lo, hi = min(zs), max(zs)
+        spread = max(spread, (hi - lo) / lo)
+        worst = max(worst, (z - hi) / hi if z > hi else (lo - z) / lo if z < lo else 0.0)
+        used.append(t)
+    return worst, spread, (min(used), max(used)) if used else None
 
 
 def main():
@@ -68,6 +93,11 @@ def main():
             rows.append((name, Te, Ze, Zs, err))
             print(f"{name:36s} {Te:6.3f} {Ze:7.3f} {Zs:7.3f} {100 * err:+6.1f}%")
     print(f"largest |error| for T <= 3: {100 * worst:.1f} %")
+    band_worst, spread, Tb = band_error(T, Z, ref)
+    if Tb is not None:
+        print(f"against the band the experiments span (each interpolated within its own range; T in "
+              f"[{Tb[0]:.2f}, {Tb[1]:.2f}], where two or more have data): largest distance outside it "
+              f"{100 * band_worst:.1f} % (the experiments' own spread, (max - min) / min, up to {100 * spread:.1f} %)")
     if args.png:
         import matplotlib
         matplotlib.use("Agg")
