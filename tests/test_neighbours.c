@@ -21,7 +21,8 @@
    within 1e-10 of the largest value. The XSPH correction is summed in fixed point (fluid.h): each
    pair's term is rounded to the nearest quantum, so it must agree within half a quantum per fluid
    neighbour (and the quantum must be below 1e-4 of the largest correction, or the check would be
-   loose). The pair count summed over ranks
+   loose); with every mass equal, the water's XSPH corrections must sum to exactly 0 quanta over all
+   ranks (each pair gives its two particles opposite integers). The pair count summed over ranks
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
@@ -173,6 +174,33 @@ int main(int argc, char **argv)
   PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: -sph_boundary_tension is not tested", pg[3], pg[1]);
   PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.3f quanta per term (%.3g m/s, largest correction %.4g m/s), tolerance 0.5; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btension ? "on" : "off", pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)fl.xsph_unit, (double)loc[7], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
+  {
+    /* Equal masses (as every water particle in a scene): a pair's two XSPH integers are opposite,
+       the halo's copies are exact and every rank rounds a pair alike, so the XSPH velocities of the
+       water sum to exactly 0 over all ranks. The ghosts' masses are fetched at the halo build. */
+    const PetscReal m0 = fl.rho0 * (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N;
+    PetscInt64      sum[3] = {0, 0, 0}, gsum[3], amax = 0, gamax;
+    for (PetscInt k = 0; k < f.n; k++) f.m[k] = m0;
+    PetscCall(SphParticlesRestoreFields(&ps, &f));
+    PetscCall(SphDomainUpdate(&dom, &ps, &grid, &part, &halo, 0));
+    PetscCall(SphParticlesGetFields(&ps, &f));
+    PetscCall(SphHaloUpdate(&halo, &f));
+    set[0] = (SphPairSet){f.n, f.x, f.v, f.rho, f.m, f.kind};
+    set[1] = (SphPairSet){halo.ng, halo.x, halo.v, halo.rho, halo.m, halo.kind};
+    PetscCall(SphFluidComputeRates(&fl, &grid, set, PETSC_FALSE));
+    for (PetscInt k = 0; k < f.n; k++) {
+      if (f.kind[k] != SPH_KIND_FLUID) continue;
+      for (int d = 0; d < 3; d++) {
+        sum[d] += fl.xsph[0][3 * k + d];
+        amax = PetscMax(amax, (PetscInt64)PetscAbsInt(fl.xsph[0][3 * k + d]));
+      }
+    }
+    PetscCallMPI(MPI_Allreduce(sum, gsum, 3, MPI_INT64_T, MPI_SUM, comm));
+    PetscCallMPI(MPI_Allreduce(&amax, &gamax, 1, MPI_INT64_T, MPI_MAX, comm));
+    PetscCheck(gamax > 1000, comm, PETSC_ERR_PLIB, "Equal masses: the largest XSPH correction is %lld quanta, too small to test its sum", (long long)gamax);
+    PetscCheck(gsum[0] == 0 && gsum[1] == 0 && gsum[2] == 0, comm, PETSC_ERR_PLIB, "Equal masses: the water's XSPH corrections sum to (%lld, %lld, %lld) quanta over all ranks, expected exactly 0", (long long)gsum[0], (long long)gsum[1], (long long)gsum[2]);
+    PetscCall(PetscPrintf(comm, "test_neighbours: equal masses: the water's XSPH corrections sum to exactly 0 quanta (largest %lld)\n", (long long)gamax));
+  }
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(SphParticlesDestroy(&ps));
   PetscCall(SphDomainDestroy(&dom));
