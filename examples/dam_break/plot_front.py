@@ -6,7 +6,7 @@ dp behind them (so that a lone droplet does not set it). With dynamic boundary p
 the surge rides 2-3 dp above the floor, so no height limit is applied. Time and
 front are scaled as in the data: T = t sqrt(2 g / a), Z = x / a.
 
-usage: plot_front.py OUT_DIR [--a 0.1] [--dp 0.005] [--png doc/figures/dam_break_front.png]
+usage: plot_front.py OUT_DIR [--a 0.1] [--dp 0.005] [--png doc/figures/dam_break_front.png] [--delay DT]
 Prints the relative error at each experimental point with T <= 3, and the largest distance of the
 front from the band the experiments span (they differ among themselves by up to 10 %), and writes a
 CSV beside the PNG.
@@ -65,6 +65,9 @@ def main():
     ap.add_argument("--png", default=None)
     ap.add_argument("--label", default=None)
     ap.add_argument("--tol", type=float, default=None, help="fail (exit 1) if an error over T <= 3 exceeds it")
+    ap.add_argument("--delay", type=float, default=0.0,
+                    help="compare the computed front delayed by this much T (a diagnostic of a late start in the "
+                         "experiments, such as a gate's opening; 0: as computed)")
     args = ap.parse_args()
     g = 9.81
     T, Z = [], []
@@ -85,15 +88,15 @@ def main():
     for name, fn in ref.items():
         r = np.genfromtxt(os.path.join(sphio.data_dir(), fn), delimiter=",", skip_header=1)
         for Te, Ze in r:
-            if Te > 3.0 or Te < T[0] or Te > T[-1] or Te == 0.0:
+            if Te > 3.0 or Te - args.delay < T[0] or Te - args.delay > T[-1] or Te == 0.0:
                 continue
-            Zs = np.interp(Te, T, Z)
+            Zs = np.interp(Te - args.delay, T, Z)
             err = (Zs - Ze) / Ze
             worst = max(worst, abs(err))
             rows.append((name, Te, Ze, Zs, err))
             print(f"{name:36s} {Te:6.3f} {Ze:7.3f} {Zs:7.3f} {100 * err:+6.1f}%")
-    print(f"largest |error| for T <= 3: {100 * worst:.1f} %")
-    band_worst, spread, Tb = band_error(T, Z, ref)
+    print(f"largest |error| for T <= 3: {100 * worst:.1f} %" + (f" (computed front delayed by T = {args.delay:g})" if args.delay else ""))
+    band_worst, spread, Tb = band_error(T + args.delay, Z, ref)
     if Tb is not None:
         print(f"against the band the experiments span (each interpolated within its own range; T in "
               f"[{Tb[0]:.2f}, {Tb[1]:.2f}], where two or more have data): largest distance outside it "
