@@ -78,8 +78,8 @@ PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const 
     /* The XSPH quantum. A particle's correction is bounded by eps sum_j m_j W 2/(rho_i + rho_j) |v_j - v_i|:
        the sum of weights is about 1 (below 4 within the guard's densities), and the speeds stay below
        speed_bound c0 (twice that in a predictor's state), so |xsph| < 16 eps speed_bound c0 =: X.
-       With X q <= 2^30 the integer sums have a factor of 2 to spare. For T1 (c0 = 17 m/s) the
-       quantum is 2.4e-7 m/s. */
+       With X q <= 2^30 the integer sums have a factor of 2 to spare. The quantum is 2.4e-7 m/s in
+       the paper's tank (c0 = 22.7 m/s), 4.8e-7 m/s in T1 (33.7 m/s). */
     const PetscReal X = 16.0 * fl->eps * PetscMax(fl->speed_bound, 1.0) * fl->c0;
     int             e = 0;
     fl->xsph_q = 1.0;
@@ -259,8 +259,8 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       /* XSPH, eq. 7: the mean velocity of the fluid neighbours, weighted by W. Walls are left out:
          averaging with their zero velocity would act as a wall friction far stronger than the
          viscosity and hold the surge back near the floor. */
-      /* In quanta (fluid.h), each term rounded half away from zero: a pair of equal masses gives its
-         two particles opposite integers. */
+      /* In quanta (fluid.h), each term rounded to the nearest (XSPHQuanta): a pair of equal masses
+         gives its two particles opposite integers. */
       if (XS && (fi & (kb[j] == 0))) {
         const PetscReal wgt = C->xq * SphKernelW(&C->k, (SphKernelType)KT, r) * 2.0 * irs;
         const PetscReal ci = mj * wgt;
