@@ -3,7 +3,7 @@
 /* Checkpoint and restart, for runs longer than a batch job's wall-time limit.
    A checkpoint is D/checkpoint.h5 (written to checkpoint.h5.tmp, then renamed, so a job killed while
    writing leaves the previous one whole), taken at a step's end: every particle's state (position,
-   velocity, density, pressure, mass, kind, id, and for bodies' particles body and body offset), every
+   velocity, density, mass, kind, id (the pressure is eq. 6 of the density), and for bodies' particles body and body offset), every
    body's state (centre, orientation, velocity, angular velocity and momentum, the last force totals),
    the contact patches' tangential springs, the time, the step and what the output has written.
    Options:
