@@ -18,7 +18,7 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
   PetscCall(PetscOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphTSSetFromOptions", ts->contact_steps, &ts->contact_steps, NULL));
   PetscCall(PetscOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphTSSetFromOptions", ts->guard_density, &ts->guard_density, NULL));
-  PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-]", "SphTSSetFromOptions", ts->guard_speed, &ts->guard_speed, NULL));
+  PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-] (also the range of the fixed-point XSPH correction, doc/equations.md)", "SphTSSetFromOptions", ts->guard_speed, &ts->guard_speed, NULL));
   PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
   PetscCall(PetscOptionsReal("-ts_relax_time", "Relaxed start: simulated time the water settles before t = 0, velocity damped, bodies held (0: start from the hydrostatic state as it is) [s]", "SphTSSetFromOptions", ts->relax_time, &ts->relax_time, NULL));
   ts->relax_damping = 0.1 * ts->relax_time;
