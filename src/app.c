@@ -70,6 +70,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-ts_relax_time", water, "water (-fluid_boxes)"},
     {"-ts_relax_damping", (PetscBool)(water && sim->ts.relax_time > 0), "water and -ts_relax_time > 0"},
     {"-sph_boundary_tension", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
+    {"-sph_boundary_tension_max", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
     {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_xsph", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},

@@ -26,6 +26,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->pclip     = PETSC_FALSE; /* the paper's EOS: no bound */
   fl->pmin      = 0.0;
   fl->btension  = PETSC_TRUE; /* the paper: one pressure term for every pair */
+  fl->btmax     = -1.0;
   fl->speed_bound = 1.0;
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
@@ -45,7 +46,11 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions", fl->pmin, &fl->pmin, &fl->pclip));
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_tension"));
   PetscCall(PetscOptionsBool("-sph_boundary_tension", "Let water in tension (p < 0) pull on the particles of walls and bodies (paper: yes; false: a water-boundary pair takes only the positive parts of the two pressures, so splashes and films are not drawn into or held on a boundary)", "SphFluidSetFromOptions", fl->btension, &fl->btension, NULL));
+  PetscCall(PetscOptionsReal("-sph_boundary_tension_max", "Largest tension, as a fraction of the Tait B (eq. 6), with which water pulls on a wall or body particle: each p of a water-boundary pair in eq. 5 is taken as max(p, -this B) (default: no bound, the paper; 0 is -sph_boundary_tension false)", "SphFluidSetFromOptions", fl->btmax, &fl->btmax, &set));
   PetscOptionsEnd();
+  PetscCheck(!set || fl->btmax >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_tension_max must be >= 0 (a fraction of B), got %g", (double)fl->btmax);
+  PetscCheck(!set || fl->btension || fl->btmax == 0, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_tension false allows no tension at all, but -sph_boundary_tension_max %g allows some: give one of the two", (double)fl->btmax);
+  if (!fl->btension) fl->btmax = 0;
   PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
   PetscCheck(fl->rho0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_rho0 must be positive [kg/m^3], got %g", (double)fl->rho0);
   PetscCheck(fl->gamma >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_gamma must be >= 1, got %g", (double)fl->gamma);
@@ -99,7 +104,8 @@ PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
   PetscCall(PetscViewerASCIIPrintf(v, "Fluid: WCSPH, %s kernel, h = %.4g m (hfac %.3g), rho0 = %g kg/m^3, c0 = %.4g m/s, gamma = %g, B = %.4g Pa\n", SphKernelTypes[fl->ktype], (double)fl->h, (double)fl->hfac, (double)fl->rho0, (double)fl->c0, (double)fl->gamma, (double)fl->B));
   PetscCall(PetscViewerASCIIPrintf(v, "  laminar nu = %g m^2/s, artificial viscosity alpha = %g, XSPH eps = %g, density diffusion %s (delta %g)\n", (double)fl->nu, (double)fl->alpha, (double)fl->eps, SphDiffusionTypes[fl->dd], (double)fl->delta));
   if (fl->pclip) PetscCall(PetscViewerASCIIPrintf(v, "  pressure bounded below at %g Pa (-sph_pressure_min)\n", (double)fl->pmin));
-  if (!fl->btension) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs without tension (-sph_boundary_tension false)\n"));
+  if (fl->btmax == 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs without tension (-sph_boundary_tension false)\n"));
+  else if (fl->btmax > 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs with tension bounded at %g B = %.4g Pa (-sph_boundary_tension_max)\n", (double)fl->btmax, (double)(fl->btmax * fl->B)));
   PetscFunctionReturn(0);
 }
 
@@ -157,8 +163,8 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU   32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
-#define SWEEP_NBT  64 /* -sph_boundary_tension false: water-boundary pairs without tension; compiled into the
-                         table's _nbt half, which the sweep call selects by btension (the index is the other flags) */
+#define SWEEP_NBT  64 /* -sph_boundary_tension false or _max: water-boundary tension bounded; compiled into the
+                         table's _nbt half, which the sweep call selects where btmax >= 0 (the index is the other flags) */
 
 /* A pair's XSPH term in quanta, rounded to the nearest integer, ties to even (so round(-x) =
    -round(x)): adding 1.5 2^52 leaves round(x) in the low 32 bits of the double, for |x| < 2^31,
@@ -173,7 +179,7 @@ static inline uint32_t XSPHQuanta(PetscReal x)
 
 typedef struct {
   SphKernel k;
-  PetscReal support2, h, eta2, alphac0, nu4, xq, dd2, rho0, gB[3], hc1;
+  PetscReal support2, h, eta2, alphac0, nu4, xq, dd2, rho0, gB[3], hc1, pbt;
   float     support2f;
 } SweepConst;
 
@@ -239,11 +245,11 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
-      /* pressure, eq. 5, and Monaghan's artificial viscosity; without boundary tension a
-         water-boundary pair takes max(p/rho^2, 0) of each side (compiled in only then: the test
-         costs 10 % of the sweep on T1) */
+      /* pressure, eq. 5, and Monaghan's artificial viscosity; with the boundary tension bounded a
+         water-boundary pair takes max(p, pbt)/rho^2 of each side, pbt = 0 without tension (compiled
+         in only then: the test costs 10 % of the sweep on T1) */
       PetscReal pij = Pi + Pb[j];
-      if (NBT && !(fi & (kb[j] == 0))) pij = PetscMax(Pi, 0.0) + PetscMax(Pb[j], 0.0);
+      if (NBT && !(fi & (kb[j] == 0))) pij = PetscMax(Pi, C->pbt * iri * iri) + PetscMax(Pb[j], C->pbt * irb[j] * irb[j]);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;
@@ -353,7 +359,7 @@ typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2]
   SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
-/* S: empty, or _nbt for the instantiations without boundary tension */
+/* S: empty, or _nbt for the instantiations with the boundary tension bounded */
 #define SPH_SWEEP_ROW(KT, S) \
   {Sweep_##KT##_0##S, Sweep_##KT##_1##S, Sweep_##KT##_2##S, Sweep_##KT##_3##S, Sweep_##KT##_4##S, Sweep_##KT##_5##S, Sweep_##KT##_6##S, Sweep_##KT##_7##S, \
    Sweep_##KT##_8##S, Sweep_##KT##_9##S, Sweep_##KT##_10##S, Sweep_##KT##_11##S, Sweep_##KT##_12##S, Sweep_##KT##_13##S, Sweep_##KT##_14##S, Sweep_##KT##_15##S, \
@@ -429,6 +435,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.xq       = fl->eps * fl->xsph_q;
   C.dd2      = 2.0 * fl->delta * fl->h * fl->c0;
   C.rho0     = fl->rho0;
+  C.pbt      = fl->btmax > 0 ? -fl->btmax * fl->B : 0.0; /* the lowest pressure of a water-boundary pair's sides */
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
   C.hc1 = 1.0 / fl->gamma;
   if (fl->alpha > 0) flags |= SWEEP_AV;
@@ -454,7 +461,7 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   }
   /* the measured load: cells emptied or handed over since the last step must read 0 */
   if (track_mu) PetscCall(PetscArrayzero(fl->cellpairs, g->ncells));
-  sweeps[fl->ktype][fl->btension ? 0 : 1][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][fl->btmax >= 0 ? 1 : 0][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
   for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));

@@ -156,9 +156,8 @@ def tank_rest(d, a):
 # ---------------------------------------------------------------------------------------------------
 def dam_break(d, a):
     """A violent dam break in a tank with inner box [lo, hi] (open top). In every particle file:
-    every value finite, no water particle centre more than a.margin dp beyond a wall (the wall
-    surface is the tank's inner face; the first wall layer sits dp/2 behind it, so a centre dp/2
-    beyond it has gone into the wall), and every fluid density in [a.rho_lo, a.rho_hi] rho0; the
+    every value finite, no water particle centre more than a.margin dp beyond a wall, and every
+    fluid density in [a.rho_lo, a.rho_hi] rho0; the
     same band for the density range of every diagnostics row. No particle leaves (the tank is tall
     enough). Energy: the fluid's kinetic + potential energy (diagnostics.csv) never above its value
     in the first file by more than a.energy_tol of the potential energy the collapse can release,
@@ -166,7 +165,16 @@ def dam_break(d, a):
     impacts only take energy out, and the elastic energy the weakly compressible water can hand
     back is small: that of the start's hydrostatic compression, about (rho0 g H)^2 V / (6 rho0 c0^2),
     1.3e-3 of it in the ctest scene (the rise measured there: 0.4 %). The surge must have reached
-    the far wall and run up it (the case did happen)."""
+    the far wall and run up it (the case did happen).
+    The wall surface is the tank's inner face; the first wall layer's plane is dp/2 behind it, the
+    second's 3 dp/2. A centre 1 dp beyond the face (the default margin) is halfway between the two
+    layers: beyond that it is nearer the second layer than the first, so it has got through the
+    first. Short of that lie the hollows of the first layer (between four of its particles, 0.71 dp
+    from each at the layer's plane): the full-size run (dp = 5 mm) pushes 2-4 particles of the pool
+    that forms after the plunge into them, 0.5-0.66 dp beyond the floor's face, at rest (a few cm/s,
+    rho0 to 1.002 rho0); the dynamic wall is porous at that scale, and they go no further. A
+    splash particle drawn through a wall goes out of the tank (4.75 dp in the case this check was
+    written for)."""
     files = read_files(d)
     dg = diagnostics(d)
     lo, hi = np.asarray(a.lo), np.asarray(a.hi)
@@ -527,7 +535,7 @@ def main():
     # dam_break, light_solid, bodies_in_flow
     p.add_argument("--lo", type=vec, default=[0, 0, 0], help="inner lower corner of the tank [m]")
     p.add_argument("--hi", type=vec, help="inner upper corner of the tank [m]")
-    p.add_argument("--margin", type=float, default=0.5, help="dam_break: distance beyond a wall allowed [dp]")
+    p.add_argument("--margin", type=float, default=1.0, help="dam_break: distance of a water centre beyond a wall's face allowed [dp] (1: halfway to the second wall layer)")
     p.add_argument("--rho-lo", type=float, default=0.9, help="dam_break: lowest density / rho0")
     p.add_argument("--rho-hi", type=float, default=1.2, help="dam_break: highest density / rho0")
     p.add_argument("--energy-tol", type=float, default=0.01, help="dam_break: energy rise allowed / releasable energy")

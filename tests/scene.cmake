@@ -144,6 +144,8 @@ sphdem_scene_bad(bool_value_out_none "-out_none expects true or false.*got .2." 
 sphdem_scene_bad(cfl_range "-ts_cfl must be in" ${tiny} -ts_cfl 2)
 sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
 sphdem_scene_bad(pressure_min_range "-sph_pressure_min must be <= 0" ${tiny} -sph_pressure_min 5)
+sphdem_scene_bad(boundary_tension_max_range "-sph_boundary_tension_max must be >= 0" ${tiny} -sph_boundary_tension_max -0.1)
+sphdem_scene_bad(boundary_tension_max_conflict "-sph_boundary_tension false allows no tension at all, but -sph_boundary_tension_max 0.1 allows some" ${tiny} -sph_boundary_tension false -sph_boundary_tension_max 0.1)
 sphdem_scene_bad(body_repulsion_range "-sph_body_repulsion must be in \\[0, 10\\], got -1" ${tiny} -sph_body_repulsion -1)
 sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
 sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"

@@ -35,6 +35,8 @@ typedef struct {
   PetscBool        pclip;  /* -sph_pressure_min given: the Tait pressure is bounded below */
   PetscReal        pmin;   /* -sph_pressure_min [Pa], <= 0 */
   PetscBool        btension; /* -sph_boundary_tension: water in tension pulls on wall and body particles */
+  PetscReal        btmax;  /* -sph_boundary_tension_max: at most this tension, / B, in a water-boundary pair
+                              (< 0: not given, no bound; -sph_boundary_tension false sets 0) */
   PetscReal        g[3];   /* gravity, from the scene */
   PetscReal        speed_bound; /* the water's speeds stay below speed_bound c0 (the time loop's guard; default 1) */
   /* derived */
