@@ -208,6 +208,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
   uint32_t *restrict  xsb = oB->xsph;
   PetscReal mu_max = *mumax;
   PetscInt  np = 0;
+  const PetscReal pbt = C->pbt; /* a local: stores through accb could alias C */
 
   for (PetscInt i = a0; i < a1; i++) {
     const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
@@ -228,6 +229,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
+    const PetscReal Pib = NBT ? PetscMax(Pi, pbt * iri * iri) : Pi; /* i's side of a water-boundary pair */
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0;
     uint32_t        sx = 0, sy = 0, sz = 0;
     for (PetscInt h = 0; h < nh; h++) {
@@ -249,7 +251,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
          water-boundary pair takes max(p, pbt)/rho^2 of each side, pbt = 0 without tension (compiled
          in only then: the test costs 10 % of the sweep on T1) */
       PetscReal pij = Pi + Pb[j];
-      if (NBT && !(fi & (kb[j] == 0))) pij = PetscMax(Pi, C->pbt * iri * iri) + PetscMax(Pb[j], C->pbt * irb[j] * irb[j]);
+      if (NBT && !(fi & (kb[j] == 0))) pij = Pib + PetscMax(Pb[j], pbt * irb[j] * irb[j]);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx; ay -= mj * fy; az -= mj * fz;

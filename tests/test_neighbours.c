@@ -120,10 +120,10 @@ int main(int argc, char **argv)
         const PetscReal Pb = (float)(SphFluidPressure(&fl, G.rho[b]) * (1.0 / G.rho[b]) * (1.0 / G.rho[b]));
         const PetscBool mixed = (PetscBool)(G.kind[a] != SPH_KIND_FLUID || G.kind[b] != SPH_KIND_FLUID);
         /* the bound -btmax B on each side's p, divided by rho^2 with 1/rho in single precision as the sweep has it */
-        const PetscReal ira = (float)(1.0 / G.rho[a]), irb = (float)(1.0 / G.rho[b]), pt = -fl.btmax * fl.B;
+        const PetscReal ira = (float)(1.0 / G.rho[a]), irb = (float)(1.0 / G.rho[b]), pt = fl.btmax > 0 ? -fl.btmax * fl.B : 0.0;
         const PetscReal ca = pt * ira * ira, cb = pt * irb * irb;
         const PetscReal pij = (mixed && fl.btmax >= 0) ? PetscMax(Pa, ca) + PetscMax(Pb, cb) : Pa + Pb;
-        if (mixed && (Pa < PetscMin(ca, 0) || Pb < PetscMin(cb, 0))) loc[5] += 1; /* pairs where the options matter */
+        if (mixed && (Pa < ca || Pb < cb)) loc[5] += 1; /* pairs where the options matter (in tension, beyond the bound where given) */
         dr[i] += G.m[b] * vdr * F;
         ac[3 * i] -= G.m[b] * pij * dx * F;
         ac[3 * i + 1] -= G.m[b] * pij * dy * F;
@@ -184,7 +184,7 @@ int main(int argc, char **argv)
   PetscCheck(pg[0] == pg[1], comm, PETSC_ERR_PLIB, "Pair count: the sweeps found %.0f pairs over all ranks, brute force %.0f (same-rank pairs once, cross-rank pairs twice)", pg[0], pg[1]);
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
-  PetscCheck(pg[3] > 0.05 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension (beyond -sph_boundary_tension_max where given): the bound is not tested", pg[3], pg[1]);
+  PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension (beyond -sph_boundary_tension_max where given): the bound is not tested", pg[3], pg[1]);
   PetscCall(PetscPrintf(comm, "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.3f quanta per term (%.3g m/s, largest correction %.4g m/s), tolerance 0.5; mumax %.6g\n", size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btmax < 0 ? "unbounded" : (fl.btmax == 0 ? "off" : "bounded"), pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)fl.xsph_unit, (double)loc[7], (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   {
