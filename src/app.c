@@ -73,6 +73,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_boundary_tension_max", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
     {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_xsph", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
+    {"-sph_boundary_relax_time", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-sph_body_repulsion", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
@@ -118,6 +119,7 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
     {"density diffusion", (PetscBool)(water && fl->dd != SPH_DIFFUSION_NONE && fl->delta > 0), !water ? "no water" : fl->dd != SPH_DIFFUSION_NONE ? "-sph_density_diffusion" : "-sph_density_diffusion none (default)"},
     {"fixed boundary particles", (PetscBool)(water && walls), !water ? "no water (walls are exact planes for the bodies)" : !walls ? "no tank, no obstacle" : sim->boundary.walls == SPH_BOUNDARY_DYNAMIC ? "tank or obstacles next to water; dynamic (-sph_boundary_walls)" : "tank or obstacles next to water; extrapolated (-sph_boundary_walls)"},
     {"XSPH velocity in the boundary's continuity", sim->boundary.xsph_on, sim->boundary.xsph_on ? "-sph_boundary_xsph, with XSPH and dynamic boundaries" : !water ? "no water" : !sim->boundary.xsph ? "-sph_boundary_xsph false (default, as in the paper)" : "no XSPH or no dynamic boundary"},
+    {"walls without the ratchet (relaxed)", sim->boundary.relax, sim->boundary.relax ? "-sph_boundary_relax_time > 0, dynamic walls next to water" : !(water && walls) ? "no water or no wall" : "-sph_boundary_relax_time 0 (default, the paper's floor at rho0)"},
     {"boundary pressure extrapolation", sim->boundary.active, sim->boundary.active ? "-sph_boundary_walls or -sph_boundary_bodies extrapolated, with water" : !water ? "no water" : "no extrapolated boundary in this scene"},
     {"water-body repulsion", sim->boundary.repel, sim->boundary.repel ? "water and bodies; -sph_body_repulsion > 0" : !(water && nb > 0) ? "no water or no body" : "-sph_body_repulsion 0"},
     {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
@@ -171,6 +173,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   }
   sim->scene.bodies = &sim->bodies;
   PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, (PetscBool)(sim->scene.has_tank || sim->scene.nobstacle > 0), sim->bodies.n, sim->scene.g, &sim->fluid));
+  sim->fluid.wall_pmin0 = sim->boundary.relax; /* the walls' floor on their pressure (boundary.h) */
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));

@@ -20,7 +20,10 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
+  PetscCall(PetscOptionsReal("-sph_boundary_relax_time", "Dynamic fixed walls without the ratchet: the floor moves from their density (rho0) to their pressure (0), and their density relaxes to its hydrostatic start value over this time (0: off, the paper's floor at rho0) [s]", "SphBoundarySetFromOptions", b->relax_time, &b->relax_time, NULL));
   PetscOptionsEnd();
+  PetscCheck(b->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_relax_time must be >= 0 s (0: off), got %g", (double)b->relax_time);
+  PetscCheck(b->relax_time == 0 || b->walls == SPH_BOUNDARY_DYNAMIC, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_relax_time %g acts on dynamic walls, but -sph_boundary_walls is extrapolated (its walls hold no density of their own): drop one of the two", (double)b->relax_time);
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
 }
@@ -34,6 +37,7 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   /* the pass runs where there is XSPH and some dynamic boundary: walls or bodies with the dynamic rule */
   b->xsph_on = (PetscBool)(b->xsph && has_fluid && fl->eps > 0 && ((has_walls && b->walls == SPH_BOUNDARY_DYNAMIC) || (nb > 0 && b->bodies == SPH_BOUNDARY_DYNAMIC)));
   b->nb                      = nb;
+  b->relax                   = (PetscBool)(has_fluid && has_walls && b->walls == SPH_BOUNDARY_DYNAMIC && b->relax_time > 0);
   b->repel                   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
   b->rep_r0                  = 0.5 * fl->dp;
   b->rep_K                   = b->repulsion * fl->c0 * fl->c0 / fl->dp;

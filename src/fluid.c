@@ -412,6 +412,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       fl->ir[s][i] = (float)ir;
       fl->P[s][i]  = (float)(SphFluidPressure(fl, set[s].rho[i]) * ir * ir);
     }
+    if (fl->wall_pmin0) /* their density may lie below rho0: a wall never pulls */
+      for (PetscInt i = 0; i < set[s].n; i++)
+        if (set[s].kind[i] == SPH_KIND_FIXED && fl->P[s][i] < 0) fl->P[s][i] = 0;
     for (PetscInt i = 0; i < set[s].n; i++) {
       fl->xf[s][i] = (float)set[s].x[3 * i];
       fl->yf[s][i] = (float)set[s].x[3 * i + 1];

@@ -363,6 +363,9 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
     int32_t *ibuf = (int32_t *)io->buf;
 
     for (PetscInt i = 0; i < f->n; i++) io->buf[i] = (fl && fl->active) ? SphFluidPressure(fl, f->rho[i]) : 0.0;
+    if (fl && fl->wall_pmin0) /* the pressure the sweep uses (boundary.h) */
+      for (PetscInt i = 0; i < f->n; i++)
+        if (f->kind[i] == SPH_KIND_FIXED) io->buf[i] = PetscMax(io->buf[i], 0.0);
     PetscCall(SphH5WriteDataset(fid, dxpl, "pressure", F64, D, 1, N, o, n, io->buf, fname));
     PetscCall(SphH5WriteDataset(fid, dxpl, "mass", F64, D, 1, N, o, n, f->m, fname));
     /* int32 copies keep the file layout independent of PetscInt's width and let HDF5 stay

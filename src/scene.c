@@ -177,6 +177,12 @@ static PetscReal Depth(const SphScene *sc, const PetscReal x[3], PetscReal widen
   return top == -PETSC_MAX_REAL ? 0.0 : top - x[2];
 }
 
+PetscReal SphSceneStartDensity(const SphScene *sc, const SphFluid *fl, const PetscReal x[3], SphKind kind)
+{
+  if (!sc->nfluid) return fl->rho0;
+  return SphFluidHydrostaticDensity(fl, Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp));
+}
+
 /* Generation runs twice: once to count this rank's points, then to fill exactly that many slots
    (growing the swarm on the way would leave the peak memory at up to twice the need). */
 typedef enum { EMIT_WORK, EMIT_COUNT, EMIT_FILL } EmitMode;
@@ -206,10 +212,7 @@ static PetscErrorCode EmitterPushPoint(Emitter *em, const SphScene *sc, const Sp
   if (em->mode == EMIT_COUNT) { em->nlocal++; PetscFunctionReturn(0); }
   const PetscInt k = em->nlocal++;
   for (int d = 0; d < 3; d++) { em->f.x[3 * k + d] = x[d]; em->f.v[3 * k + d] = 0; }
-  if (sc->nfluid) {
-    const PetscReal depth = Depth(sc, x, kind == SPH_KIND_FLUID ? 0.0 : (sc->layers + 1) * sc->dp);
-    em->f.rho[k] = SphFluidHydrostaticDensity(fl, depth);
-  } else em->f.rho[k] = fl->rho0; /* no water: the surface particles are DEM spheres only */
+  em->f.rho[k] = SphSceneStartDensity(sc, fl, x, kind); /* no water: rho0, the surface particles are DEM spheres only */
   em->f.m[k]      = mass;
   em->f.kind[k] = kind;
   em->f.id[k]   = id;

@@ -100,7 +100,8 @@ static PetscErrorCode MoveBodies(SphSim *sim, SphFields *f, PetscReal dt, PetscB
 }
 
 /* Dynamic boundary particles (paper section 2.1): density from continuity, never below rho0, so a
-   wall never pulls water in; positions and velocities are imposed. */
+   wall never pulls water in; positions and velocities are imposed. Fixed walls with
+   -sph_boundary_relax_time keep their density whole and are floored in pressure (boundary.h). */
 static inline PetscReal BoundaryDensity(PetscReal rho, PetscReal rho0)
 {
   return rho < rho0 ? rho0 : rho;
@@ -145,7 +146,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
         f->x[k] += h * (f->v[k] + xu * xs[k]);
         f->v[k] += (PetscReal)dv;
       }
-    } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    } else if (!fl->wall_pmin0 || f->kind[i] != SPH_KIND_FIXED) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
     ts->drho[i] = (float)(f->rho[i] - rho); /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
@@ -202,7 +203,16 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
           bad++;
         }
       }
-    } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    } else if (!fl->wall_pmin0 || f->kind[i] != SPH_KIND_FIXED) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+  }
+  if (sim->boundary.relax) {
+    /* walls without the ratchet (boundary.h): unclamped, their density relaxes to the start value */
+    const PetscReal keep = PetscExpReal(-dt / sim->boundary.relax_time);
+    for (PetscInt i = 0; i < f->n; i++) {
+      if (f->kind[i] != SPH_KIND_FIXED) continue;
+      const PetscReal rs = SphSceneStartDensity(&sim->scene, fl, &f->x[3 * i], SPH_KIND_FIXED);
+      f->rho[i] = rs + (f->rho[i] - rs) * keep;
+    }
   }
   *amax = PetscSqrtReal(a2max);
   *nbad = bad;

@@ -104,6 +104,19 @@ add_test(NAME scene_hydrostatic_relaxed_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_C
          ${SPHDEM_SCENE_OUT}/scene_hydrostatic_relaxed/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131 --vmax-all-frac 0.004)
 set_tests_properties(scene_hydrostatic_relaxed_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_relaxed TIMEOUT 60)
 
+# hydrostatic_walls_relaxed: the same tank (0.1 s) with the walls without the ratchet
+# (-sph_boundary_relax_time 0.02: five relaxation times; boundary.h). Each wall particle relaxes to
+# its hydrostatic start density (eq. 16), so the water stays as still as with the paper's walls
+# (measured: largest speed 1.04 % of sqrt(g H), layer errors at most 0.52 %). Relaxing the walls to
+# rho0 instead was checked to fail it: the water sinks into the floor (10 % of sqrt(g H), potential
+# energy -1.2 %).
+sphdem_scene_clean(hydrostatic_walls_relaxed)
+sphdem_scene_run(hydrostatic_walls_relaxed run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
+                 -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20 -sph_boundary_relax_time 0.02)
+add_test(NAME scene_hydrostatic_walls_relaxed_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
+         ${SPHDEM_SCENE_OUT}/scene_hydrostatic_walls_relaxed/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131)
+set_tests_properties(scene_hydrostatic_walls_relaxed_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_walls_relaxed TIMEOUT 60)
+
 # ---------------------------------------------------------------------------------------------------
 # output_readback: tiny tank on 2 ranks, 6 outputs (0, 0.002, ..., 0.008 and the forced one at
 # 0.009 s); its log is kept in run.log for the scene counts. The expected counts are the lattice's,
@@ -146,6 +159,9 @@ sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
 sphdem_scene_bad(pressure_min_range "-sph_pressure_min must be <= 0" ${tiny} -sph_pressure_min 5)
 sphdem_scene_bad(boundary_tension_max_range "-sph_boundary_tension_max must be >= 0" ${tiny} -sph_boundary_tension_max -0.1)
 sphdem_scene_bad(boundary_tension_max_conflict "-sph_boundary_tension false allows no tension at all, but -sph_boundary_tension_max 0.1 allows some" ${tiny} -sph_boundary_tension false -sph_boundary_tension_max 0.1)
+sphdem_scene_bad(boundary_relax_time_range "-sph_boundary_relax_time must be >= 0 s" ${tiny} -sph_boundary_relax_time -0.1)
+sphdem_scene_bad(boundary_relax_time_extrapolated "-sph_boundary_relax_time 0.05 acts on dynamic walls, but -sph_boundary_walls is extrapolated" ${tiny} -sph_boundary_walls extrapolated -sph_boundary_relax_time 0.05)
+sphdem_scene_bad(boundary_relax_time_no_water "Option -sph_boundary_relax_time was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${PROJECT_SOURCE_DIR}/examples/sphere_drop/sphere_drop.opts -out_none -sph_boundary_relax_time 0.05)
 sphdem_scene_bad(body_repulsion_range "-sph_body_repulsion must be in \\[0, 10\\], got -1" ${tiny} -sph_body_repulsion -1)
 sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
 sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"

@@ -21,6 +21,15 @@
      dv_j the XSPH correction of j in this evaluation (the one that moves it), so its continuity
      uses the water's transport velocity. It costs a halo broadcast of dv and one more pass over the
      boundary's water pairs.
+   Dynamic walls without the ratchet (-sph_boundary_relax_time T > 0, fixed walls only): the paper's
+     floor at rho0 acts on the density, so it rectifies the water's jitter wherever a wall's rest
+     density is rho0 itself, at the waterline: each dip is cut, each rise kept, and a sloshing
+     waterline pumps its walls to 1-2 kPa (the light box of tests/scenes/stability_light_solid.opts
+     at dp = 5 mm floats 0.72 dp high on them). With the option a wall's density integrates
+     continuity whole, its pressure in the sweep is bounded below at 0 instead (a wall still never
+     pulls), and after each step its density relaxes to its hydrostatic start value (eq. 16),
+     rho <- rho_s + (rho - rho_s) exp(-dt / T), so a wall the water left is a fresh wall again after a
+     few T rather than one left soft below rho0 (the floor on the pressure alone leaks in a dam break).
    Why bodies default to extrapolated: their boundary particles meet fresh water all the time (the
    falling cube's front face, the rising block's surface crossing), and the continuity of a dynamic
    particle, clamped at rho0, only ever ratchets up: at dp = 4 mm the cube's top layer reached 7.6 kPa
@@ -58,6 +67,8 @@ typedef struct {
   PetscBool       repel;     /* the repulsion runs: water, bodies and beta > 0 */
   PetscReal       rep_r0, rep_K; /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
   PetscReal      *rep_ft;    /* [6 nb] this rank's share of each body's repulsion force and torque */
+  PetscReal       relax_time; /* -sph_boundary_relax_time: dynamic walls without the ratchet, relaxing over this time [s] (0: the paper's) */
+  PetscBool       relax;     /* ... and it runs: water, fixed walls, the dynamic rule */
 } SphBoundary;
 
 PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);

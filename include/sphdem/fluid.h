@@ -41,6 +41,7 @@ typedef struct {
   PetscReal        speed_bound; /* the water's speeds stay below speed_bound c0 (the time loop's guard; default 1) */
   /* derived */
   PetscBool        active; /* the scene holds water */
+  PetscBool        wall_pmin0; /* fixed walls' pressure bounded below at 0 in the sweep (-sph_boundary_relax_time, boundary.h) */
   PetscReal        dp, h, B, eta2, gmag;
   SphKernel        kernel;
   /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH

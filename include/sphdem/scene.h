@@ -38,4 +38,7 @@ PETSC_EXTERN PetscErrorCode SphSceneCountWork(SphScene *, const SphFluid *, cons
    eq. 16 and the pressure of eq. 6: no particle needs to move after generation. */
 PETSC_EXTERN PetscErrorCode SphSceneGenerate(SphScene *, const SphFluid *, const SphGrid *, SphParticles *);
 PETSC_EXTERN PetscErrorCode SphSceneView(SphScene *, PetscViewer);
+/* The hydrostatic start density (eq. 16) of a particle of this kind at x: its depth below the top of
+   the fluid blocks over it (widened for wall particles beside the water); rho0 without water. */
+PETSC_EXTERN PetscReal SphSceneStartDensity(const SphScene *, const SphFluid *, const PetscReal x[3], SphKind);
 #endif
