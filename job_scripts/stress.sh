@@ -39,7 +39,11 @@ if [ "$SIZE" = full ]; then
   # 2880 fluid particles, 0.8 s: the surge, the run-up, the plunge and the wave back to x = 0
   DAM_BREAK="-dp $DP -ts_max_time 0.8 -out_interval 0.02"
   DENSE_SOLID="-dp $DP -ts_max_time 0.4"
-  LIGHT_SOLID="-dp $DP -ts_max_time 1.2"
+  # the tank's walls without the ratchet (-sph_boundary_relax_time, boundary.h): with the paper's
+  # walls it floats 0.72 dp high at this size, on waterline walls pumped to 1-2 kPa; at the ctest
+  # size (1.5 dp gaps) the paper's walls pass and the relaxed ones sink and tilt the coarse box
+  # (doc/stability-full-notes.md, session 15)
+  LIGHT_SOLID="-dp $DP -ts_max_time 1.2 -sph_boundary_relax_time 0.05"
   STACK="-dp $DP -ts_max_time 1.2"
   BODIES_IN_FLOW="-dp $DP -ts_max_time 0.4"
   SPLASH_OUT="-dp $DP"
