@@ -146,7 +146,7 @@ static PetscErrorCode Predictor(SphSim *sim, SphFields *f, PetscReal dt)
         f->x[k] += h * (f->v[k] + xu * xs[k]);
         f->v[k] += (PetscReal)dv;
       }
-    } else if (!fl->wall_pmin0 || f->kind[i] != SPH_KIND_FIXED) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    } else if (!(fl->wall_pmin0 && f->kind[i] == SPH_KIND_FIXED)) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0); /* relaxed walls: floored in pressure instead */
     ts->drho[i] = (float)(f->rho[i] - rho); /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
@@ -203,9 +203,9 @@ static PetscErrorCode Corrector(SphSim *sim, SphFields *f, PetscReal dt, PetscRe
           bad++;
         }
       }
-    } else if (!fl->wall_pmin0 || f->kind[i] != SPH_KIND_FIXED) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    } else if (!(fl->wall_pmin0 && f->kind[i] == SPH_KIND_FIXED)) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0); /* relaxed walls: floored in pressure instead */
   }
-  if (sim->boundary.relax) {
+  if (fl->wall_pmin0) {
     /* walls without the ratchet (boundary.h): unclamped, their density relaxes to the start value */
     const PetscReal keep = PetscExpReal(-dt / sim->boundary.relax_time);
     for (PetscInt i = 0; i < f->n; i++) {
