@@ -74,6 +74,7 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
     {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_xsph", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
     {"-sph_boundary_relax_time", (PetscBool)(water && walls), "water and a tank or obstacles"},
+    {"-sph_wall_repulsion", (PetscBool)(water && walls), "water and a tank or obstacles"},
     {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
     {"-sph_body_repulsion", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
@@ -121,6 +122,7 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
     {"XSPH velocity in the boundary's continuity", sim->boundary.xsph_on, sim->boundary.xsph_on ? "-sph_boundary_xsph, with XSPH and dynamic boundaries" : !water ? "no water" : !sim->boundary.xsph ? "-sph_boundary_xsph false (default, as in the paper)" : "no XSPH or no dynamic boundary"},
     {"walls without the ratchet (relaxed)", sim->boundary.relax, sim->boundary.relax ? "-sph_boundary_relax_time > 0, dynamic walls next to water" : !(water && walls) ? "no water or no wall" : "-sph_boundary_relax_time 0 (default, the paper's floor at rho0)"},
     {"boundary pressure extrapolation", sim->boundary.active, sim->boundary.active ? "-sph_boundary_walls or -sph_boundary_bodies extrapolated, with water" : !water ? "no water" : "no extrapolated boundary in this scene"},
+    {"water-wall repulsion", sim->boundary.wall_repel, sim->boundary.wall_repel ? (sim->boundary.walls == SPH_BOUNDARY_EXTRAPOLATED ? "water and walls; extrapolated walls (-sph_wall_repulsion, default 0.1 with them)" : "water and walls; -sph_wall_repulsion > 0") : !(water && walls) ? "no water or no wall" : sim->boundary.walls == SPH_BOUNDARY_DYNAMIC ? "dynamic walls (-sph_wall_repulsion, default 0 with them)" : "-sph_wall_repulsion 0"},
     {"water-body repulsion", sim->boundary.repel, sim->boundary.repel ? "water and bodies; -sph_body_repulsion > 0" : !(water && nb > 0) ? "no water or no body" : "-sph_body_repulsion 0"},
     {"rigid bodies (eqs. 8-9)", (PetscBool)(nb > 0), nb > 0 ? "-body_count > 0" : "no body"},
     {"fluid-body force (eq. 10)", (PetscBool)(water && nb > 0), nb == 0 ? "no body" : water ? "bodies in water" : "no water"},
@@ -175,7 +177,12 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, (PetscBool)(sim->scene.has_tank || sim->scene.nobstacle > 0), sim->bodies.n, sim->scene.g, &sim->fluid));
   sim->fluid.wall_pmin0 = sim->boundary.relax; /* the walls' floor on their pressure (boundary.h) */
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
-  PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
+  if (sim->boundary.wall_repel) {
+    PetscInt  nw;
+    PetscReal box[6 * (5 + SPH_MAX_BOXES)];
+    PetscCall(SphSceneWallBoxes(&sim->scene, &nw, box));
+    PetscCall(SphBoundarySetWalls(&sim->boundary, nw, box));
+  }  PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));
   PetscCall(SphHaloCreate(sim->comm, &sim->halo));
   PetscCall(SphDomainCreate(&sim->dom));

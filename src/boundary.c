@@ -11,6 +11,7 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   b->walls  = SPH_BOUNDARY_DYNAMIC;
   b->bodies = SPH_BOUNDARY_EXTRAPOLATED;
   b->repulsion = 0.1;
+  b->wall_repulsion = -1; /* unset: follows the wall rule (SphBoundarySetUp) */
   b->body_accel = PETSC_FALSE; /* the lagged acceleration feeds back: unstable for light bodies (boundary.h) */
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
@@ -20,10 +21,12 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
+  PetscCall(PetscOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the faces of the tank and the obstacles [-]; 0 turns it off (default: 0.1 with -sph_boundary_walls extrapolated, whose pressure alone lets a splash through; 0 with dynamic walls)", "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, NULL));
   PetscCall(PetscOptionsReal("-sph_boundary_relax_time", "Dynamic fixed walls without the ratchet: the floor moves from their density (rho0) to their pressure (0), and their density relaxes to its hydrostatic start value over this time (0: off, the paper's floor at rho0) [s]", "SphBoundarySetFromOptions", b->relax_time, &b->relax_time, NULL));
   PetscOptionsEnd();
   PetscCheck(b->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_relax_time must be >= 0 s (0: off), got %g", (double)b->relax_time);
   PetscCheck(b->relax_time == 0 || b->walls == SPH_BOUNDARY_DYNAMIC, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_relax_time %g acts on dynamic walls, but -sph_boundary_walls is extrapolated (its walls hold no density of their own): drop one of the two", (double)b->relax_time);
+  PetscCheck(b->wall_repulsion == -1 || (b->wall_repulsion >= 0 && b->wall_repulsion <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_wall_repulsion must be in [0, 10], got %g", (double)b->wall_repulsion);
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
 }
@@ -39,6 +42,9 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   b->nb                      = nb;
   b->relax                   = (PetscBool)(has_fluid && has_walls && b->walls == SPH_BOUNDARY_DYNAMIC && b->relax_time > 0);
   b->repel                   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
+  if (b->wall_repulsion < 0) b->wall_repulsion = b->walls == SPH_BOUNDARY_EXTRAPOLATED ? 0.1 : 0.0;
+  b->wall_repel              = (PetscBool)(has_fluid && has_walls && b->wall_repulsion > 0);
+  b->wall_K                  = b->wall_repulsion * fl->c0 * fl->c0 / fl->dp;
   b->rep_r0                  = 0.5 * fl->dp;
   b->rep_K                   = b->repulsion * fl->c0 * fl->c0 / fl->dp;
   for (int d = 0; d < 3; d++) b->g[d] = g[d];
@@ -49,11 +55,21 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SphBoundarySetWalls(SphBoundary *b, PetscInt n, const PetscReal box[])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(n >= 0 && 6 * n <= (PetscInt)(sizeof(b->wall) / sizeof(b->wall[0])), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "at most 69 wall boxes, got %" PetscInt_FMT, n);
+  b->nwall = n;
+  for (PetscInt k = 0; k < 6 * n; k++) b->wall[k] = box[k];
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s%s\n", SphBoundaryRules[b->walls], SphBoundaryRules[b->bodies], b->bodies == SPH_BOUNDARY_EXTRAPOLATED ? (b->body_accel ? " (with the body's acceleration)" : " (without the body's lagged acceleration)") : ""));
   if (b->xsph_on) PetscCall(PetscViewerASCIIPrintf(v, "Dynamic boundary continuity with the water's XSPH velocity (-sph_boundary_xsph)\n"));
+  if (b->wall_repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-wall repulsion: beta %g, within r0 = %g m of a wall's face, %g m/s^2 at r0/2\n", (double)b->wall_repulsion, (double)b->rep_r0, (double)(0.25 * b->wall_K)));
   if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a body's surface, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
 }
@@ -302,5 +318,75 @@ PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPair
   }
   PetscCall(PetscLogFlops(60.0 * n));
   PetscCall(PetscLogEventEnd(SPH_BodyRepulsion, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* The push of a face at distance phi (negative: the particle is beyond it) per unit mass, as
+   SphBoundaryRepel's: zero with zero slope at r0, capped at 4 K deeper than r0 in. */
+static inline PetscReal FacePush(PetscReal phi, PetscReal r0, PetscReal ir0, PetscReal K)
+{
+  const PetscReal e = 1.0 - PetscMax(phi, -r0) * ir0;
+  return K * e * e;
+}
+
+/* Squared gap between the boxes [alo, alo + aw] and [blo, bhi] (0 where they overlap). */
+static inline PetscReal BoxBoxGap2(const PetscReal alo[3], const PetscReal aw[3], const PetscReal blo[3], const PetscReal bhi[3])
+{
+  PetscReal d2 = 0;
+  for (int d = 0; d < 3; d++) {
+    const PetscReal e = alo[d] > bhi[d] ? alo[d] - bhi[d] : blo[d] > alo[d] + aw[d] ? blo[d] - alo[d] - aw[d] : 0;
+    d2 += e * e;
+  }
+  return d2;
+}
+
+PetscErrorCode SphBoundaryRepelWalls(SphBoundary *bd, const SphGrid *g, const SphPairSet *own, PetscReal *acc)
+{
+  const PetscReal r0 = bd->rep_r0, ir0 = 1.0 / r0, K = bd->wall_K;
+  PetscInt        near[69], nnear;
+  PetscLogDouble  n = 0;
+
+  PetscFunctionBeginUser;
+  if (!bd->wall_repel) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_WallRepulsion, 0, 0, 0, 0));
+  for (PetscInt a = 0; a < g->nactive_owned; a++) {
+    const PetscInt  c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
+    const PetscInt  ci[3] = {c % g->N[0], (c / g->N[0]) % g->N[1], c / (g->N[0] * g->N[1])};
+    const PetscReal lo[3] = {g->lo[0] + (ci[0] - 1) * g->cs[0], g->lo[1] + (ci[1] - 1) * g->cs[1], g->lo[2] + (ci[2] - 1) * g->cs[2]};
+    PetscInt        cf = c0; /* end of c's water: a cell holds its water first (domain.c) */
+    while (cf < c1 && own->kind[cf] == SPH_KIND_FLUID) cf++;
+    if (cf == c0) continue;
+    /* the boxes that come within r0 of the cell */
+    nnear = 0;
+    for (PetscInt k = 0; k < bd->nwall; k++)
+      if (BoxBoxGap2(lo, g->cs, &bd->wall[6 * k], &bd->wall[6 * k + 3]) < r0 * r0) near[nnear++] = k;
+    if (!nnear) continue;
+    for (PetscInt i = c0; i < cf; i++) {
+      const PetscReal *x = &own->x[3 * i];
+      for (PetscInt kk = 0; kk < nnear; kk++) {
+        const PetscReal *ol = &bd->wall[6 * near[kk]], *oh = ol + 3;
+        PetscReal        q[3], e2 = 0, qmax = -PETSC_MAX_REAL, nv[3] = {0, 0, 0}, phi;
+        int              dmax = 0;
+        for (int d = 0; d < 3; d++) {
+          q[d] = PetscMax(ol[d] - x[d], x[d] - oh[d]); /* > 0: outside the box in d, by q */
+          if (q[d] > 0) e2 += q[d] * q[d];
+          if (q[d] > qmax) { qmax = q[d]; dmax = d; }
+        }
+        if (e2 >= r0 * r0) continue;
+        if (qmax > 0) { /* outside: from the nearest point of the box */
+          phi = PetscSqrtReal(e2);
+          for (int d = 0; d < 3; d++) if (q[d] > 0) nv[d] = (x[d] > oh[d] ? q[d] : -q[d]) / phi;
+        } else { /* inside: out through the nearest face */
+          phi = qmax;
+          nv[dmax] = x[dmax] - ol[dmax] > oh[dmax] - x[dmax] ? 1 : -1;
+        }
+        const PetscReal s = FacePush(phi, r0, ir0, K);
+        for (int d = 0; d < 3; d++) acc[3 * i + d] += s * nv[d];
+        n++;
+      }
+    }
+  }
+  PetscCall(PetscLogFlops(20.0 * n));
+  PetscCall(PetscLogEventEnd(SPH_WallRepulsion, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

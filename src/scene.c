@@ -112,6 +112,44 @@ static void TankLattice(const SphScene *sc, IBox *outer, IBox *inner)
   for (int d = 0; d < 3; d++) { outer->lo[d] -= sc->layers; outer->hi[d] += (d < 2 ? sc->layers : 0); }
 }
 
+PetscErrorCode SphSceneWallBoxes(const SphScene *sc, PetscInt *n, PetscReal box[])
+{
+  PetscFunctionBeginUser;
+  *n = 0;
+  if (sc->has_tank) {
+    IBox      outer, inner;
+    PetscReal Bo[6], Bi[6]; /* outer and inner (water) box */
+    TankLattice(sc, &outer, &inner);
+    for (int d = 0; d < 3; d++) {
+      Bo[d] = sc->anchor[d] + outer.lo[d] * sc->dp;
+      Bo[3 + d] = sc->anchor[d] + (outer.hi[d] + 1) * sc->dp;
+      Bi[d] = sc->anchor[d] + inner.lo[d] * sc->dp;
+      Bi[3 + d] = sc->anchor[d] + (inner.hi[d] + 1) * sc->dp;
+    }
+    /* the floor under the whole tank, then the sides x lo, x hi, y lo, y hi from it to the top */
+    for (int k = 0; k < 5; k++) {
+      PetscReal *B = &box[6 * k];
+      for (int d = 0; d < 6; d++) B[d] = Bo[d];
+      B[5] = Bi[5];
+      if (k == 0) B[5] = Bi[2];
+      else {
+        const int d = (k - 1) / 2;
+        if ((k - 1) % 2 == 0) B[3 + d] = Bi[d];
+        else B[d] = Bi[3 + d];
+      }
+    }
+    *n = 5;
+  }
+  for (PetscInt b = 0; b < sc->nobstacle; b++, (*n)++) {
+    const IBox o = BoxLattice(sc, &sc->obstacle[6 * b]);
+    for (int d = 0; d < 3; d++) {
+      box[6 * *n + d]     = sc->anchor[d] + o.lo[d] * sc->dp;
+      box[6 * *n + 3 + d] = sc->anchor[d] + (o.hi[d] + 1) * sc->dp;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscBool IsTankWall(const SphScene *sc, const IBox *outer, const IBox *inner, const PetscInt i[3])
 {
   if (!sc->has_tank) return PETSC_FALSE;

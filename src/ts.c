@@ -72,6 +72,7 @@ static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu,
     }
     PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
     PetscCall(SphBoundaryXSPHContinuity(&sim->boundary, &sim->fluid, &sim->grid, set, h, sim->fluid.xsph[0], sim->fluid.drho[0]));
+    if (sim->boundary.wall_repel) PetscCall(SphBoundaryRepelWalls(&sim->boundary, &sim->grid, &set[0], sim->fluid.acc[0]));
     if (sim->boundary.repel) PetscCall(SphBoundaryRepel(&sim->boundary, &sim->grid, &set[0], &sim->bodies, sim->fluid.acc[0]));
   }
   if (sim->bodies.n) PetscCall(SphCouplingForces(&sim->coupling, &sim->bodies, f, h, sim->has_fluid ? sim->fluid.acc[0] : NULL, sim->boundary.repel ? sim->boundary.rep_ft : NULL, tau, sim->ts.dt));

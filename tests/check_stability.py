@@ -159,7 +159,7 @@ def dam_break(d, a):
     every value finite, no water particle centre more than a.margin dp beyond a wall, and every
     fluid density in [a.rho_lo, a.rho_hi] rho0; the
     same band for the density range of every diagnostics row. No particle leaves (the tank is tall
-    enough). Energy: the fluid's kinetic + potential energy (diagnostics.csv) never above its value
+    enough, or the run-up only overtops its far wall). Energy: the fluid's kinetic + potential energy (diagnostics.csv) never above its value
     in the first file by more than a.energy_tol of the potential energy the collapse can release,
     E0 - M g h_flat / 2 (h_flat: the water spread flat over the floor); viscosity, XSPH and the
     impacts only take energy out, and the elastic energy the weakly compressible water can hand
@@ -174,7 +174,10 @@ def dam_break(d, a):
     that forms after the plunge into them, 0.5-0.66 dp beyond the floor's face, at rest (a few cm/s,
     rho0 to 1.002 rho0); the dynamic wall is porous at that scale, and they go no further. A
     splash particle drawn through a wall goes out of the tank (4.75 dp in the case this check was
-    written for)."""
+    written for). The side walls end at the tank's top: a run-up that rises above it and leans
+    out is over a wall, not through it (it is printed, not failed: the extrapolated walls' run-up
+    at dp = 5 mm puts up to 50 particles on the far wall's top, which the water-wall repulsion holds
+    there as on a floor); water that overtops and falls outside is below the top again, and fails."""
     files = read_files(d)
     dg = diagnostics(d)
     lo, hi = np.asarray(a.lo), np.asarray(a.hi)
@@ -191,14 +194,21 @@ def dam_break(d, a):
     check("non-finite values in diagnostics.csv", float(sum(np.count_nonzero(~np.isfinite(dg[n])) for n in dg.dtype.names)), 0, 0)
     check("fluid count change, any file - first", float(max(abs(int((f["kind"] == 0).sum()) - int(w0.sum())) for f in files)), 0, 0)
     out = 0.0
+    over = 0
     rlo, rhi = np.inf, -np.inf
     for f in files:
         w = f["kind"] == 0
         x = f["position"][w]
-        beyond = np.concatenate([lo - x, (x - hi)[:, :2]], axis=1).max()
+        # the side walls end at the tank's top (hi[2]): above it a centre outside the inner box is
+        # over a wall (a run-up that overtops it), not through it; below it, it is through one
+        side = np.concatenate([lo[:2] - x[:, :2], x[:, :2] - hi[:2]], axis=1).max(axis=1)
+        under = x[:, 2] < hi[2]
+        beyond = max(float((lo[2] - x[:, 2]).max()), float(side[under].max()) if under.any() else -np.inf)
         out = max(out, beyond)
+        over = max(over, int(np.count_nonzero(~under & (side > 0))))
         rlo, rhi = min(rlo, f["density"][w].min()), max(rhi, f["density"][w].max())
     check("largest distance of a water particle beyond a wall, any file [dp]", out / a.dp, -1, a.margin)
+    print(f"  (water over the top of a side wall, outside the inner box: at most {over} particle(s) in a file)")
     check("smallest fluid density, any file / rho0", rlo / RHO0, a.rho_lo, a.rho_hi)
     check("largest fluid density, any file / rho0", rhi / RHO0, a.rho_lo, a.rho_hi)
     check("smallest fluid density, any diagnostics row / rho0", dg["rhomin"].min() / RHO0, a.rho_lo, a.rho_hi)
@@ -209,7 +219,11 @@ def dam_break(d, a):
     # wall of dynamic boundary particles keeps about 1.4 dp off it, measured) and ran up it above
     # the column's first top
     far = lambda f: f["position"][f["kind"] == 0][f["position"][f["kind"] == 0][:, 0] > hi[0] - a.column_width]  # noqa: E731
-    gap = min(hi[0] - float(f["position"][f["kind"] == 0][:, 0].max()) for f in files)
+    def reach(f):  # the water's largest x below the walls' top (water over the far wall is past it)
+        x = f["position"][f["kind"] == 0]
+        x = x[x[:, 2] < hi[2]]
+        return float(x[:, 0].max()) if len(x) else lo[0]
+    gap = min(hi[0] - reach(f) for f in files)
     runup = max((float(far(f)[:, 2].max()) if len(far(f)) else lo[2]) for f in files)
     top0 = float(f0["position"][w0][:, 2].max())
     check("closest approach of the water to the far wall [dp] (the surge reached it)", gap / a.dp, -a.margin, 2.0)

@@ -101,6 +101,8 @@ sphdem_scene_bad(boundary_rule "Unknown option foo for -sph_boundary_bodies" ${t
 # An effect's option in a scene that has nothing for it to act on (issue 4): an error naming it.
 sphdem_scene_bad(effect_no_water "Option -sph_nu was given, but this scene has nothing for it to act on: it needs water" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_nu 1e-6)
 sphdem_scene_bad(effect_no_boundary "Option -sph_boundary_tension was given, but this scene has nothing for it to act on: it needs water and a tank, obstacles or bodies" -options_file ${SPHDEM_SCENES}/stability_empty_rank.opts -out_none -ts_max_steps 1 -sph_boundary_tension false)
+sphdem_scene_bad(effect_no_wall "Option -sph_wall_repulsion was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_wall_repulsion 0.1)
+sphdem_scene_bad(wall_repulsion_range "-sph_wall_repulsion must be in \\[0, 10\\], got 20" ${tiny} -sph_wall_repulsion 20)
 sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
@@ -113,15 +115,20 @@ sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact 
 # -sph_body_repulsion 0 the repulsion is never called.
 set(chk_ev ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_events.py)
 set(body_ev SphBodyMotion,SphBodyReduce)
-add_test(NAME effects_water_only COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate --off SphBoundaryPres,SphBodyRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
+add_test(NAME effects_water_only COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate --off SphBoundaryPres,SphBodyRepulsion,SphWallRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view)
+# Extrapolated walls bring the water-wall repulsion; -sph_wall_repulsion 0 takes it out again.
+add_test(NAME effects_wall_repulsion COMMAND ${chk_ev} --on SphFluidPairs,SphBoundaryPres,SphWallRepulsion --off SphBodyRepulsion,${body_ev} --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view -sph_boundary_walls extrapolated)
+add_test(NAME effects_wall_repulsion_off COMMAND ${chk_ev} --on SphBoundaryPres --off SphWallRepulsion --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view -sph_boundary_walls extrapolated -sph_wall_repulsion 0)
 add_test(NAME effects_dem_only COMMAND ${chk_ev} --on ${body_ev},SphContactSearch,SphContactLaw --off SphFluidPairs,SphBoundaryPres,SphBodyRepulsion,SphBodyFluidForce --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -body0_position 0,0,0.052 -ts_max_time 0.05 -out_none -log_view)
 add_test(NAME effects_body_in_water COMMAND ${chk_ev} --on SphFluidPairs,SphBoundaryPres,SphBodyRepulsion,SphBodyFluidForce,${body_ev} --off SphContactSearch,SphContactLaw --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view)
 add_test(NAME effects_repulsion_off COMMAND ${chk_ev} --on SphBoundaryPres,SphBodyFluidForce --off SphBodyRepulsion --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view -sph_body_repulsion 0)
-set_tests_properties(effects_water_only effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
+set_tests_properties(effects_water_only effects_wall_repulsion effects_wall_repulsion_off effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
 sphdem_scene_bad(contact_bodies_one_body "-contact_bodies.*two or more bodies" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -contact_bodies spheres)
 # The same flush stack with the paper's sphere pairs: the coincident surface spheres give no normal,
 # an error that says why and what to do, on every rank.

@@ -76,6 +76,14 @@ sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_bre
 sphdem_scene_run(stability_dam_break noxsph 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_xsph_eps 0)
 set_tests_properties(scene_stability_dam_break_noxsph PROPERTIES LABELS stability)
 sphdem_stability_check(dam_break_walls_forget scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/noxsph --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01 --dry-wall-p 0.05)
+# The same dam break with the extrapolated walls (Adami; -sph_boundary_walls extrapolated), which
+# take the water's own pressure and so push nothing back where a jet or splash runs at them: with
+# the water-wall repulsion they bring by default (-sph_wall_repulsion 0.1, boundary.h) it passes the
+# same checks (measured 1 rank: 0.065 dp beyond a wall, density >= 0.962 rho0 in the files); without
+# it (-sph_wall_repulsion 0) water goes 4.0 dp through the far wall and the density falls to 0.85.
+sphdem_scene_run(stability_dam_break extrapolated 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_boundary_walls extrapolated)
+set_tests_properties(scene_stability_dam_break_extrapolated PROPERTIES LABELS stability)
+sphdem_stability_check(dam_break_extrapolated_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/extrapolated --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01)
 
 # Steel box thrown down at 2 m/s: lowest corner never deeper in the floor than v sqrt(M/kn)
 # (measured 0.49 of it), at rest on the floor at the end, no water particle deeper than dp/2 inside

@@ -34,7 +34,10 @@
    falling cube's front face, the rising block's surface crossing), and the continuity of a dynamic
    particle, clamped at rho0, only ever ratchets up: at dp = 4 mm the cube's top layer reached 7.6 kPa
    under 0.2 kPa of water and pushed the cube up (doc/validation.md). Fixed walls keep the paper's
-   rule by default; both are options. */
+   rule by default; both are options. Extrapolated walls bring the water-wall repulsion
+   (SphBoundaryRepelWalls, -sph_wall_repulsion 0.1 by default with them), as extrapolated bodies
+   bring the water-body repulsion: without it the stress dam break's surge goes 4 dp through the
+   far wall at dp = 10 mm and the light box's water sinks through the floor at 4 mm. */
 #include <sphdem/fluid.h>
 #include <sphdem/grid.h>
 #include <sphdem/particles.h>
@@ -67,6 +70,11 @@ typedef struct {
   PetscBool       repel;     /* the repulsion runs: water, bodies and beta > 0 */
   PetscReal       rep_r0, rep_K; /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
   PetscReal      *rep_ft;    /* [6 nb] this rank's share of each body's repulsion force and torque */
+  PetscReal       wall_repulsion; /* -sph_wall_repulsion: strength beta of the water-wall repulsion (<0 unset: 0.1 for extrapolated walls, else 0) */
+  PetscBool       wall_repel; /* ... and it runs: water, a tank or obstacles, beta > 0 */
+  PetscReal       wall_K;    /* its scale beta c0^2 / dp [m/s^2] (range rep_r0) */
+  PetscInt        nwall;     /* solid boxes of the fixed walls: the tank's floor and four sides, the obstacles */
+  PetscReal       wall[6 * 69]; /* their lattice boxes lo[3], hi[3] [m] */
   PetscReal       relax_time; /* -sph_boundary_relax_time: dynamic walls without the ratchet, relaxing over this time [s] (0: the paper's) */
   PetscBool       relax;     /* ... and it runs: water, fixed walls, the dynamic rule */
 } SphBoundary;
@@ -75,6 +83,9 @@ PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);
 /* has_fluid: the scene holds water (nothing to extrapolate otherwise); has_walls: a tank or
    obstacles; nb: bodies; fl: the fluid (set up: dp and c0 scale the repulsion, eps > 0 is XSPH). */
 PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscBool has_walls, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
+/* The solid boxes the water-wall repulsion pushes from (box[6 n]: lo, hi each; at most 69): the
+   tank's floor and four side walls and the obstacles, on the particle lattice (SphSceneWallBoxes). */
+PETSC_EXTERN PetscErrorCode SphBoundarySetWalls(SphBoundary *, PetscInt n, const PetscReal box[]);
 PETSC_EXTERN PetscErrorCode SphBoundaryView(const SphBoundary *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
 /* Density and pressure of the owned extrapolated boundary particles of f from the fluid of both sets
@@ -98,6 +109,16 @@ PETSC_EXTERN PetscErrorCode SphBoundaryExtrapolate(SphBoundary *, const SphFluid
    (doc/equations.md). Adds to the rates acc of the owned water of own (per unit mass); needs no
    ghost, since every rank holds every body. */
 PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, const SphPairSet *own, const SphBodies *bs, PetscReal *acc);
+/* Water kept out of the fixed walls, the same repulsion as SphBoundaryRepel's from the walls' solid
+   boxes (SphBoundarySetWalls): each box within r0 of a water particle pushes it along the normal of
+   the box's nearest point (from inside a box: out through its nearest face), so a particle in a
+   corner feels both walls and water falling on the top of a wall is held there as on the floor.
+   Water at rest sits dp/2 from a face and feels nothing. Why: an
+   extrapolated wall (Adami) takes the water's own pressure, about 0 in a thin jet or splash, and
+   nothing else stops a particle that runs at the wall (the dam break leaked through such walls,
+   doc/validation.md); the dynamic walls' continuity builds their pressure up as water approaches
+   instead. Nothing on the walls (they are fixed); needs no ghost. */
+PETSC_EXTERN PetscErrorCode SphBoundaryRepelWalls(SphBoundary *, const SphGrid *, const SphPairSet *own, PetscReal *acc);
 /* Adds to drho (the owned particles' density rates, indexed as set[0]) the water's XSPH velocity
    term of each owned dynamic boundary particle's continuity, -sum_j m_j dv_j . grad_b W_bj, from
    the corrections xs of the owned water (the sweep's, [n][3]) and of the ghosts (broadcast here). */

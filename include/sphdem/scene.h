@@ -38,6 +38,10 @@ PETSC_EXTERN PetscErrorCode SphSceneCountWork(SphScene *, const SphFluid *, cons
    eq. 16 and the pressure of eq. 6: no particle needs to move after generation. */
 PETSC_EXTERN PetscErrorCode SphSceneGenerate(SphScene *, const SphFluid *, const SphGrid *, SphParticles *);
 PETSC_EXTERN PetscErrorCode SphSceneView(SphScene *, PetscViewer);
+/* The fixed walls as solid boxes on the lattice, each face halfway between the wall's outer
+   layer and the water beside it: the tank's floor and four side walls (as thick as its layers, the
+   sides as high as the tank), then each obstacle; *n boxes into box[6 (5 + nobstacle)]. */
+PETSC_EXTERN PetscErrorCode SphSceneWallBoxes(const SphScene *, PetscInt *n, PetscReal box[]);
 /* The hydrostatic start density (eq. 16) of a particle of this kind at x: its depth below the top of
    the fluid blocks over it (widened for wall particles beside the water); rho0 without water. */
 PETSC_EXTERN PetscReal SphSceneStartDensity(const SphScene *, const SphFluid *, const PetscReal x[3], SphKind);
