@@ -270,6 +270,18 @@ static inline PetscReal BoxDistance2(const PetscReal lo[3], const PetscReal w[3]
   return d2;
 }
 
+/* The lower corner lo of owned cell c and the end of its water in own (a cell holds its water
+   first, domain.c): its water is [start[c], the returned index). */
+static inline PetscInt CellWater(const SphGrid *g, const SphPairSet *own, PetscInt c, PetscReal lo[3])
+{
+  const PetscInt ci[3] = {c % g->N[0], (c / g->N[0]) % g->N[1], c / (g->N[0] * g->N[1])};
+  const PetscInt c1    = g->start[c] + g->count[c];
+  PetscInt       cf    = g->start[c];
+  for (int d = 0; d < 3; d++) lo[d] = g->lo[d] + (ci[d] - 1) * g->cs[d];
+  while (cf < c1 && own->kind[cf] == SPH_KIND_FLUID) cf++;
+  return cf;
+}
+
 PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPairSet *own, const SphBodies *bs, PetscReal *acc)
 {
   const PetscReal r0 = bd->rep_r0, ir0 = 1.0 / r0, K = bd->rep_K;
@@ -282,11 +294,8 @@ PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPair
   /* The body state is on every rank, so each rank pushes its own water and no ghost is needed;
      a cell is looked at for a body only if it comes within r0 of the body's bounding sphere. */
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt  c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
-    const PetscInt  ci[3] = {c % g->N[0], (c / g->N[0]) % g->N[1], c / (g->N[0] * g->N[1])};
-    const PetscReal lo[3] = {g->lo[0] + (ci[0] - 1) * g->cs[0], g->lo[1] + (ci[1] - 1) * g->cs[1], g->lo[2] + (ci[2] - 1) * g->cs[2]};
-    PetscInt        cf = c0; /* end of c's water: a cell holds its water first (domain.c) */
-    while (cf < c1 && own->kind[cf] == SPH_KIND_FLUID) cf++;
+    PetscReal      lo[3];
+    const PetscInt c0 = g->start[g->active[a]], cf = CellWater(g, own, g->active[a], lo);
     if (cf == c0) continue;
     for (PetscInt k = 0; k < bs->n; k++) {
       const SphBody  *b = &bs->b[k];
@@ -350,11 +359,8 @@ PetscErrorCode SphBoundaryRepelWalls(SphBoundary *bd, const SphGrid *g, const Sp
   if (!bd->wall_repel) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_WallRepulsion, 0, 0, 0, 0));
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt  c = g->active[a], c0 = g->start[c], c1 = c0 + g->count[c];
-    const PetscInt  ci[3] = {c % g->N[0], (c / g->N[0]) % g->N[1], c / (g->N[0] * g->N[1])};
-    const PetscReal lo[3] = {g->lo[0] + (ci[0] - 1) * g->cs[0], g->lo[1] + (ci[1] - 1) * g->cs[1], g->lo[2] + (ci[2] - 1) * g->cs[2]};
-    PetscInt        cf = c0; /* end of c's water: a cell holds its water first (domain.c) */
-    while (cf < c1 && own->kind[cf] == SPH_KIND_FLUID) cf++;
+    PetscReal      lo[3];
+    const PetscInt c0 = g->start[g->active[a]], cf = CellWater(g, own, g->active[a], lo);
     if (cf == c0) continue;
     /* the boxes that come within r0 of the cell */
     nnear = 0;
