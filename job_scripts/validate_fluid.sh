@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fluid validation (issue 2), not part of ctest: the hydrostatic tank at dp = 5 mm for 1 s of
 # simulated time and the 3D dam break at dp = a/20, on 2 ranks; writes doc/figures/*.png and prints
-# each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|tank_relaxed|dam]
+# each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|tank_relaxed|dam|dam_av]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source job_scripts/env.sh
@@ -30,4 +30,12 @@ if [ "$what" = all ] || [ "$what" = dam ]; then
     -out_dir "$OUT/dam_break_dp5" | tee "$OUT/dam_break_dp5.log" | grep -E "^(Scene|Run|Memory)"
   python3 examples/dam_break/plot_front.py "$OUT/dam_break_dp5" --a 0.1 --dp 0.005 \
     --png doc/figures/dam_break_front.png
+fi
+if [ "$what" = dam_av ]; then
+  # the same dam break with Monaghan's artificial viscosity, alpha = 0.1 (off in the paper;
+  # doc/validation.md, session 17): 5-6 min on 2 cores
+  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts -sph_visc_alpha 0.1 \
+    -out_dir "$OUT/dam_break_dp5_av01" | tee "$OUT/dam_break_dp5_av01.log" | grep -E "^(Scene|Run|Memory)"
+  python3 examples/dam_break/plot_front.py "$OUT/dam_break_dp5_av01" --a 0.1 --dp 0.005 \
+    --label "sphdem a/20, artificial viscosity alpha = 0.1" --png doc/figures/dam_break_front_av01.png
 fi
