@@ -182,7 +182,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
     PetscReal box[6 * (5 + SPH_MAX_BOXES)];
     PetscCall(SphSceneWallBoxes(&sim->scene, &nw, box));
     PetscCall(SphBoundarySetWalls(&sim->boundary, nw, box));
-  }  PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
+  }
+  PetscCall(SphGridSetUp(&sim->grid, sim->comm, sim->scene.domain_lo, sim->scene.domain_hi, sim->fluid.kernel.support));
   PetscCall(SphParticlesCreate(sim->comm, sim->bodies.n ? PETSC_TRUE : PETSC_FALSE, &sim->ps));
   PetscCall(SphHaloCreate(sim->comm, &sim->halo));
   PetscCall(SphDomainCreate(&sim->dom));

@@ -11,7 +11,6 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   b->walls  = SPH_BOUNDARY_DYNAMIC;
   b->bodies = SPH_BOUNDARY_EXTRAPOLATED;
   b->repulsion = 0.1;
-  b->wall_repulsion = -1; /* unset: follows the wall rule (SphBoundarySetUp) */
   b->body_accel = PETSC_FALSE; /* the lagged acceleration feeds back: unstable for light bodies (boundary.h) */
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
   PetscCall(PetscOptionsEnum("-sph_boundary_walls", "Pressure of the fixed boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", SphBoundaryRules, (PetscEnum)b->walls, (PetscEnum *)&b->walls, NULL));
@@ -21,12 +20,12 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration", "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions", b->body_accel, &b->body_accel, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion", "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off", "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
-  PetscCall(PetscOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the faces of the tank and the obstacles [-]; 0 turns it off (default: 0.1 with -sph_boundary_walls extrapolated, whose pressure alone lets a splash through; 0 with dynamic walls)", "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, NULL));
+  PetscCall(PetscOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the solid boxes of the tank's walls and the obstacles [-]; 0 turns it off (default: 0.1 with -sph_boundary_walls extrapolated, whose pressure alone lets a splash through; 0 with dynamic walls)", "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
   PetscCall(PetscOptionsReal("-sph_boundary_relax_time", "Dynamic fixed walls without the ratchet: the floor moves from their density (rho0) to their pressure (0), and their density relaxes to its hydrostatic start value over this time (0: off, the paper's floor at rho0) [s]", "SphBoundarySetFromOptions", b->relax_time, &b->relax_time, NULL));
   PetscOptionsEnd();
   PetscCheck(b->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_relax_time must be >= 0 s (0: off), got %g", (double)b->relax_time);
   PetscCheck(b->relax_time == 0 || b->walls == SPH_BOUNDARY_DYNAMIC, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_relax_time %g acts on dynamic walls, but -sph_boundary_walls is extrapolated (its walls hold no density of their own): drop one of the two", (double)b->relax_time);
-  PetscCheck(b->wall_repulsion == -1 || (b->wall_repulsion >= 0 && b->wall_repulsion <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_wall_repulsion must be in [0, 10], got %g", (double)b->wall_repulsion);
+  PetscCheck(!b->wall_repulsion_set || (b->wall_repulsion >= 0 && b->wall_repulsion <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_wall_repulsion must be in [0, 10], got %g", (double)b->wall_repulsion);
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
 }
@@ -42,7 +41,7 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   b->nb                      = nb;
   b->relax                   = (PetscBool)(has_fluid && has_walls && b->walls == SPH_BOUNDARY_DYNAMIC && b->relax_time > 0);
   b->repel                   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
-  if (b->wall_repulsion < 0) b->wall_repulsion = b->walls == SPH_BOUNDARY_EXTRAPOLATED ? 0.1 : 0.0;
+  if (!b->wall_repulsion_set) b->wall_repulsion = b->walls == SPH_BOUNDARY_EXTRAPOLATED ? 0.1 : 0.0; /* boundary.h */
   b->wall_repel              = (PetscBool)(has_fluid && has_walls && b->wall_repulsion > 0);
   b->wall_K                  = b->wall_repulsion * fl->c0 * fl->c0 / fl->dp;
   b->rep_r0                  = 0.5 * fl->dp;
@@ -58,7 +57,7 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
 PetscErrorCode SphBoundarySetWalls(SphBoundary *b, PetscInt n, const PetscReal box[])
 {
   PetscFunctionBeginUser;
-  PetscCheck(n >= 0 && 6 * n <= (PetscInt)(sizeof(b->wall) / sizeof(b->wall[0])), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "at most 69 wall boxes, got %" PetscInt_FMT, n);
+  PetscCheck(n >= 0 && n <= SPH_BOUNDARY_MAX_WALLS, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "at most %d wall boxes, got %" PetscInt_FMT, SPH_BOUNDARY_MAX_WALLS, n);
   b->nwall = n;
   for (PetscInt k = 0; k < 6 * n; k++) b->wall[k] = box[k];
   PetscFunctionReturn(0);
@@ -352,7 +351,7 @@ static inline PetscReal BoxBoxGap2(const PetscReal alo[3], const PetscReal aw[3]
 PetscErrorCode SphBoundaryRepelWalls(SphBoundary *bd, const SphGrid *g, const SphPairSet *own, PetscReal *acc)
 {
   const PetscReal r0 = bd->rep_r0, ir0 = 1.0 / r0, K = bd->wall_K;
-  PetscInt        near[69], nnear;
+  PetscInt        near[SPH_BOUNDARY_MAX_WALLS], nnear;
   PetscLogDouble  n = 0;
 
   PetscFunctionBeginUser;

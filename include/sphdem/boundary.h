@@ -44,6 +44,8 @@
 #include <sphdem/bodies.h>
 #include <sphdem/halo.h>
 
+#define SPH_BOUNDARY_MAX_WALLS 69 /* the tank's five walls and up to 64 obstacles (scene.h) */
+
 typedef enum { SPH_BOUNDARY_DYNAMIC = 0, SPH_BOUNDARY_EXTRAPOLATED = 1 } SphBoundaryRule;
 PETSC_EXTERN const char *const SphBoundaryRules[];
 
@@ -70,11 +72,12 @@ typedef struct {
   PetscBool       repel;     /* the repulsion runs: water, bodies and beta > 0 */
   PetscReal       rep_r0, rep_K; /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
   PetscReal      *rep_ft;    /* [6 nb] this rank's share of each body's repulsion force and torque */
-  PetscReal       wall_repulsion; /* -sph_wall_repulsion: strength beta of the water-wall repulsion (<0 unset: 0.1 for extrapolated walls, else 0) */
+  PetscReal       wall_repulsion; /* -sph_wall_repulsion: strength beta of the water-wall repulsion */
+  PetscBool       wall_repulsion_set; /* ... given; else 0.1 for extrapolated walls, 0 for dynamic ones */
   PetscBool       wall_repel; /* ... and it runs: water, a tank or obstacles, beta > 0 */
   PetscReal       wall_K;    /* its scale beta c0^2 / dp [m/s^2] (range rep_r0) */
   PetscInt        nwall;     /* solid boxes of the fixed walls: the tank's floor and four sides, the obstacles */
-  PetscReal       wall[6 * 69]; /* their lattice boxes lo[3], hi[3] [m] */
+  PetscReal       wall[6 * SPH_BOUNDARY_MAX_WALLS]; /* their lattice boxes lo[3], hi[3] [m] */
   PetscReal       relax_time; /* -sph_boundary_relax_time: dynamic walls without the ratchet, relaxing over this time [s] (0: the paper's) */
   PetscBool       relax;     /* ... and it runs: water, fixed walls, the dynamic rule */
 } SphBoundary;
@@ -83,7 +86,7 @@ PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);
 /* has_fluid: the scene holds water (nothing to extrapolate otherwise); has_walls: a tank or
    obstacles; nb: bodies; fl: the fluid (set up: dp and c0 scale the repulsion, eps > 0 is XSPH). */
 PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscBool has_walls, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
-/* The solid boxes the water-wall repulsion pushes from (box[6 n]: lo, hi each; at most 69): the
+/* The solid boxes the water-wall repulsion pushes from (box[6 n]: lo, hi each; at most SPH_BOUNDARY_MAX_WALLS): the
    tank's floor and four side walls and the obstacles, on the particle lattice (SphSceneWallBoxes). */
 PETSC_EXTERN PetscErrorCode SphBoundarySetWalls(SphBoundary *, PetscInt n, const PetscReal box[]);
 PETSC_EXTERN PetscErrorCode SphBoundaryView(const SphBoundary *, PetscViewer);
