@@ -281,6 +281,14 @@ static inline PetscInt CellWater(const SphGrid *g, const SphPairSet *own, PetscI
   return cf;
 }
 
+/* The repulsion's push per unit mass at distance phi from a surface (negative: beyond it): zero
+   with zero slope at r0; deeper than r0 inside it stops growing (4 K), within the time-step bound. */
+static inline PetscReal FacePush(PetscReal phi, PetscReal r0, PetscReal ir0, PetscReal K)
+{
+  const PetscReal e = 1.0 - PetscMax(phi, -r0) * ir0;
+  return K * e * e;
+}
+
 PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPairSet *own, const SphBodies *bs, PetscReal *acc)
 {
   const PetscReal r0 = bd->rep_r0, ir0 = 1.0 / r0, K = bd->rep_K;
@@ -308,8 +316,7 @@ PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPair
         PetscReal       nb[3];
         const PetscReal phi = SphBodyDistanceNormal(b, &bs->dist[k], pb, nb);
         if (phi >= r0) continue;
-        /* deeper than r0 inside, the push stops growing (4 K): it stays within the time-step bound */
-        const PetscReal e = 1.0 - PetscMax(phi, -r0) * ir0, s = K * e * e;
+        const PetscReal s = FacePush(phi, r0, ir0, K);
         const PetscReal nw[3] = {R[0] * nb[0] + R[1] * nb[1] + R[2] * nb[2], R[3] * nb[0] + R[4] * nb[1] + R[5] * nb[2], R[6] * nb[0] + R[7] * nb[1] + R[8] * nb[2]};
         const PetscReal sm = -s * own->m[i], F[3] = {sm * nw[0], sm * nw[1], sm * nw[2]};
         for (int d = 0; d < 3; d++) {
@@ -327,14 +334,6 @@ PetscErrorCode SphBoundaryRepel(SphBoundary *bd, const SphGrid *g, const SphPair
   PetscCall(PetscLogFlops(60.0 * n));
   PetscCall(PetscLogEventEnd(SPH_BodyRepulsion, 0, 0, 0, 0));
   PetscFunctionReturn(0);
-}
-
-/* The push of a face at distance phi (negative: the particle is beyond it) per unit mass, as
-   SphBoundaryRepel's: zero with zero slope at r0, capped at 4 K deeper than r0 in. */
-static inline PetscReal FacePush(PetscReal phi, PetscReal r0, PetscReal ir0, PetscReal K)
-{
-  const PetscReal e = 1.0 - PetscMax(phi, -r0) * ir0;
-  return K * e * e;
 }
 
 /* Squared gap between the boxes [alo, alo + aw] and [blo, bhi] (0 where they overlap). */

@@ -79,7 +79,7 @@ sphdem_stability_check(dam_break_walls_forget scene_stability_dam_break ${stab} 
 # The same dam break with the extrapolated walls (Adami; -sph_boundary_walls extrapolated), which
 # take the water's own pressure and so push nothing back where a jet or splash runs at them: with
 # the water-wall repulsion they bring by default (-sph_wall_repulsion 0.1, boundary.h) it passes the
-# same checks (measured 1 rank: 0.065 dp beyond a wall, density >= 0.962 rho0 in the files); without
+# same checks (measured 1 rank: no water beyond a wall, density >= 0.962 rho0 in the files); without
 # it (-sph_wall_repulsion 0) water goes 4.0 dp through the far wall and the density falls to 0.85.
 sphdem_scene_run(stability_dam_break extrapolated 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_boundary_walls extrapolated)
 set_tests_properties(scene_stability_dam_break_extrapolated PROPERTIES LABELS stability)
