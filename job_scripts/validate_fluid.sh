@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fluid validation (issue 2), not part of ctest: the hydrostatic tank at dp = 5 mm for 1 s of
-# simulated time and the 3D dam break at dp = a/20, on 2 ranks; writes doc/figures/*.png and prints
+# simulated time and the 3D dam break at dp = a/20 (dam: the paper's physics; dam_av: the example as
+# it is, with artificial viscosity alpha = 0.1), on 2 ranks; writes doc/figures/*.png and prints
 # each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|tank_relaxed|dam|dam_av]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,15 +27,16 @@ if [ "$what" = tank_relaxed ]; then
     --png doc/figures/hydrostatic_pressure_dp5_relaxed.png
 fi
 if [ "$what" = all ] || [ "$what" = dam ]; then
-  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts \
+  # the paper's physics: the example without its artificial viscosity
+  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts -sph_visc_alpha 0 \
     -out_dir "$OUT/dam_break_dp5" | tee "$OUT/dam_break_dp5.log" | grep -E "^(Scene|Run|Memory)"
   python3 examples/dam_break/plot_front.py "$OUT/dam_break_dp5" --a 0.1 --dp 0.005 \
     --png doc/figures/dam_break_front.png
 fi
-if [ "$what" = dam_av ]; then
-  # the same dam break with Monaghan's artificial viscosity, alpha = 0.1 (off in the paper;
+if [ "$what" = all ] || [ "$what" = dam_av ]; then
+  # the example as it is: Monaghan's artificial viscosity, alpha = 0.1 (off in the paper;
   # doc/validation.md, session 17): 5-6 min on 2 cores
-  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts -sph_visc_alpha 0.1 \
+  mpiexec -n "$NP" build/sphdem -options_file examples/dam_break/dam_break.opts \
     -out_dir "$OUT/dam_break_dp5_av01" | tee "$OUT/dam_break_dp5_av01.log" | grep -E "^(Scene|Run|Memory)"
   python3 examples/dam_break/plot_front.py "$OUT/dam_break_dp5_av01" --a 0.1 --dp 0.005 \
     --label "sphdem a/20, artificial viscosity alpha = 0.1" --png doc/figures/dam_break_front_av01.png
