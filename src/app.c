@@ -179,7 +179,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   if (sim->boundary.wall_repel) {
     PetscInt  nw;
-    PetscReal box[6 * (5 + SPH_MAX_BOXES)];
+    PetscReal box[6 * SPH_BOUNDARY_MAX_WALLS];
     PetscCall(SphSceneWallBoxes(&sim->scene, &nw, box));
     PetscCall(SphBoundarySetWalls(&sim->boundary, nw, box));
   }

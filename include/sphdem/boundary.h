@@ -43,8 +43,9 @@
 #include <sphdem/particles.h>
 #include <sphdem/bodies.h>
 #include <sphdem/halo.h>
+#include <sphdem/scene.h>
 
-#define SPH_BOUNDARY_MAX_WALLS 69 /* the tank's five walls and up to 64 obstacles (scene.h) */
+#define SPH_BOUNDARY_MAX_WALLS (5 + SPH_MAX_BOXES) /* the tank's five walls and every obstacle */
 
 typedef enum { SPH_BOUNDARY_DYNAMIC = 0, SPH_BOUNDARY_EXTRAPOLATED = 1 } SphBoundaryRule;
 PETSC_EXTERN const char *const SphBoundaryRules[];
