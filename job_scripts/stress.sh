@@ -39,12 +39,17 @@ if [ "$SIZE" = full ]; then
   # 2880 fluid particles, 0.8 s: the surge, the run-up, the plunge and the wave back to x = 0
   DAM_BREAK="-dp $DP -ts_max_time 0.8 -out_interval 0.02"
   DENSE_SOLID="-dp $DP -ts_max_time 0.4"
-  # the tank's walls without the ratchet (-sph_boundary_relax_time, boundary.h): with the paper's
-  # walls it floats 0.72 dp high at this size, on waterline walls pumped to 1-2 kPa; at the ctest
-  # size (1.5 dp gaps) the paper's walls pass and the relaxed ones sink and tilt the coarse box
-  # (doc/stability-full-notes.md, session 15). Not a settled rule: at dp = 4 mm the box fails with
-  # either walls, and over 2.45 s the relaxed walls let water in (session 16)
-  LIGHT_SOLID="-dp $DP -ts_max_time 1.2 -sph_boundary_relax_time 0.05"
+  # the scene's flat light box (100 x 100 x 60 mm, 100 kg/m^3) at this size: its 6 mm draft is
+  # 1.2 dp, which the particles resolve (at the ctest size 0.6 dp, and a box held still at 0.34 dp
+  # of immersion reads 0.69 dp high, from 1 dp on 0.26-0.43 dp: doc/stability-full-notes.md,
+  # session 18), so the centre and the heave are asked to within half a spacing. 2 s: the heave
+  # has died down. The tank's walls without the ratchet (-sph_boundary_relax_time, boundary.h) and
+  # the water-wall repulsion, because both dynamic rules alone let water through the floor's first
+  # layer at this size (session 19, doc/stability-full-notes.md): the paper's walls float the box
+  # +0.41 dp over the last 0.3 s (+0.50-0.58 dp over 1.0-1.6 s) but take water 1.18 dp past the
+  # floor's face under its corners; the relaxed walls alone 1.14 dp (the box started under water)
+  LIGHT_SOLID="-dp $DP -ts_max_time 2 -sph_boundary_relax_time 0.05 -sph_wall_repulsion 0.1"
+  LIGHT_SOLID_TOL="--tol 0.5"
   STACK="-dp $DP -ts_max_time 1.2"
   BODIES_IN_FLOW="-dp $DP -ts_max_time 0.4"
   SPLASH_OUT="-dp $DP"
@@ -57,6 +62,8 @@ if [ "$SIZE" = full ]; then
 else
   DP=0.01
   TANK_REST="" TANK_REST_CHK="" DAM_BREAK="" DENSE_SOLID="" LIGHT_SOLID="" STACK="" BODIES_IN_FLOW=""
+  # ctest's tolerances (tests/stability.cmake): the draft is 0.6 dp at this size
+  LIGHT_SOLID_TOL="--tol 1.5 --heave-tol 0.25"
   SPLASH_OUT="" EMPTY_RANK="" BODY_ALL_RANKS="" AGREE_RTOL=1e-8
 fi
 
@@ -104,8 +111,8 @@ for c in "${CASES[@]}"; do
       check $c $CHK dense_solid $OUTROOT/$c/np$NP --size 0.03,0.03,0.03 --density 7800 --throw 2 --dp $DP ;;
     light_solid)
       run $c np$NP $NP -options_file $SC/stability_light_solid.opts $LIGHT_SOLID
-      check $c $CHK light_solid $OUTROOT/$c/np$NP --size 0.05,0.05,0.03 --mass 0.0075 --tank-area 0.0064 \
-        --body-area 0.0025 --height 0.03 --hi 0.08,0.08,0.12 --tol 0.25 --dp $DP ;;
+      check $c $CHK light_solid $OUTROOT/$c/np$NP --size 0.1,0.1,0.06 --mass 0.06 --tank-area 0.0196 \
+        --body-area 0.01 --height 0.06 --hi 0.14,0.14,0.13 $LIGHT_SOLID_TOL --dp $DP ;;
     stack)
       run $c np$NP $NP -options_file $SC/stability_stack.opts $STACK
       check $c $CHK stack $OUTROOT/$c/np$NP --top 0.075 --dp $DP ;;

@@ -146,6 +146,42 @@ def flush(d):
         check(f"box {k}: |vz| last 0.2 s / |vz| at 0.2-0.4 s (no growing jitter)", np.abs(vz[late]).max() / max(np.abs(vz[mid]).max(), 1e-300), 0, 1.0)
 
 
+def body_frame(B, i, x):
+    """Points x (n x 3, world frame) in the frame of the body of bodies.csv row i: centre and
+    orientation quaternion of that row."""
+    w, qx, qy, qz = (col(B, c)[i] for c in ("qw", "qx", "qy", "qz"))
+    R = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * w), 2 * (qx * qz + qy * w)],
+                  [2 * (qx * qy + qz * w), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * w)],
+                  [2 * (qx * qz - qy * w), 2 * (qy * qz + qx * w), 1 - 2 * (qx * qx + qy * qy)]])
+    return (x - np.array([col(B, c)[i] for c in ("x", "y", "z")])) @ R
+
+
+def water_on_top(d, size, dp, t0):
+    """The water a floating box carries on its top face, in each particle file from t0 on: the mass
+    of the water particles above the face (the body's frame) and within its footprint widened by
+    dp/2. A box released under water brings a layer up with it, and on a flat top a film of one or
+    two particles drains off only over seconds (the full-size light_solid case: 248 particles, 3 %
+    of the water and half the box's mass, at 0.4-1.3 s, 80 at 2 s). That mass bears on the body, so
+    its draft is (M + m_top) / (rho0 A_body); the level of the rest of the water is unchanged (it
+    lost the volume m_top / rho0 and the body displaces that much more). Returns the masses [kg]."""
+    import h5py
+    B = read(d)[0]
+    t = col(B, "t")
+    hs = 0.5 * np.asarray(size)
+    out = []
+    for fn in sorted(glob.glob(os.path.join(d, "particles_*.h5"))):
+        with h5py.File(fn, "r") as f:
+            tf = float(f.attrs["time"])
+            if tf <= t0:
+                continue
+            w = f["kind"][:] == 0
+            x, m = f["position"][:][w], f["mass"][:][w]
+        xb = body_frame(B, int(np.argmin(np.abs(t - tf))), x)
+        on = (xb[:, 2] > hs[2]) & (np.abs(xb[:, 0]) <= hs[0] + 0.5 * dp) & (np.abs(xb[:, 1]) <= hs[1] + 0.5 * dp)
+        out.append(float(m[on].sum()))
+    return out
+
+
 def fluid_inside_box(d, size, dp):
     """Water particles deeper than dp/2 inside a box body (the water begins dp/2 outside its
     surface, the boundary layers dp/2 inside: nothing belongs deeper), in every particle file, the
@@ -159,11 +195,7 @@ def fluid_inside_box(d, size, dp):
         with h5py.File(fn, "r") as f:
             x = f["position"][:][f["kind"][:] == 0]
             i = int(np.argmin(np.abs(t - f.attrs["time"])))
-        w, qx, qy, qz = (col(B, c)[i] for c in ("qw", "qx", "qy", "qz"))
-        R = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * w), 2 * (qx * qz + qy * w)],
-                      [2 * (qx * qy + qz * w), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * w)],
-                      [2 * (qx * qz - qy * w), 2 * (qy * qz + qx * w), 1 - 2 * (qx * qx + qy * qy)]])
-        xb = (x - np.array([col(B, c)[i] for c in ("x", "y", "z")])) @ R
+        xb = body_frame(B, i, x)
         depth = np.min(hs - np.abs(xb), axis=1)
         worst = max(worst, int(np.count_nonzero(depth > 0.5 * dp)))
     check("water particles deeper than dp/2 inside the body, worst particle file", worst, 0, 0)
@@ -199,7 +231,8 @@ def water_level_from_pressure(d, size, dp, t0):
 
 
 def float_(d, a):
-    """The centre settles where the run's own water holds the body: draft M / (rho0 A_body), centre
+    """The centre settles where the run's own water holds the body: draft M / (rho0 A_body) (with
+    --size: (M + m_top) / (rho0 A_body), m_top the water on its top face, water_on_top), centre
     H - draft + height / 2, with the level H either from a flat fill of the tank (--level fill: water
     volume from the fluid particles of the first file, N dp^3, H = (V_water + M / rho0) / A_tank) or
     from the pressure of the water beside the body (--level pressure, water_level_from_pressure;
@@ -227,10 +260,20 @@ def float_(d, a):
             H = Hp
     elif level == "pressure":
         sys.exit("float --level pressure needs --size")
+    if a.size:
+        # the water it carries weighs on it: the draft of each particle file's load, averaged over
+        # the files of the window (the load drains off the top over the run)
+        tops = water_on_top(d, a.size, a.dp, t[-1] - 0.3)
+        if tops:
+            mtop = float(np.mean(tops))
+            print(f"  water on its top face: {mtop * 1e3:.2f} g mean over {len(tops)} files (from {min(tops) * 1e3:.2f} to"
+                  f" {max(tops) * 1e3:.2f} g), {mtop / a.mass:.3f} of its mass: draft {draft:.5f} -> {(a.mass + mtop) / (1000.0 * a.body_area):.5f} m")
+            draft = (a.mass + mtop) / (1000.0 * a.body_area)
     zc = H - draft + 0.5 * a.height
     print(f"  expected centre ({level} level) {zc:.5f} m")
     check(f"mean centre height over the last 0.3 s - expected ({level} level), in dp", (zm - zc) / a.dp, -a.tol, a.tol)
-    check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol)
+    heave_tol = a.tol if getattr(a, "heave_tol", None) is None else a.heave_tol
+    check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, heave_tol)
     if a.size:
         fluid_inside_box(d, a.size, a.dp)
 
@@ -310,6 +353,7 @@ def main():
     p.add_argument("--height", type=float, help="float: body height [m]")
     p.add_argument("--size", type=lambda v: [float(c) for c in v.split(",")], help="float, submerged: box edges a,b,c [m]: no water inside (needs --dp)")
     p.add_argument("--tol", type=float, default=0.25, help="float: tolerance [dp]; submerged: relative")
+    p.add_argument("--heave-tol", type=float, help="float: heave range allowed [dp] (default: --tol)")
     p.add_argument("--level", choices=["fill", "pressure"], default="fill", help="float: the water level from a flat fill of the tank or from the pressure beside the body (needs --size)")
     p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
     p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")

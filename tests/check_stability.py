@@ -13,7 +13,7 @@ another dp passes its own.
   dense_solid DIR        heavy box thrown down through water: no tunnelling into the floor, rests on
                          it, no water inside it, finite
   light_solid DIR        light box released at the bottom: rises and floats at its Archimedes height
-                         (check_bodies.py float), finite, in the tank
+                         (check_bodies.py float), finite, in the tank, the walls holding their water
   stack DIR              three boxes stacked in water: no creep, no growing jitter
   bodies_in_flow DIR     many spheres and boxes in a dam break: finite, none through another or a wall
   splash_out DIR LOG     water leaving the domain is removed and counted; the run goes on
@@ -153,6 +153,22 @@ def tank_rest(d, a):
     check("free surface (mean top of the columns) drift from the first file, largest [dp]", np.abs(tops - tops[0]).max() / a.dp, 0, a.surface)
 
 
+def water_beyond_walls(files, lo, hi):
+    """The largest distance of a water centre beyond the inner face of a wall of the tank [lo, hi]
+    over the files [m], and the most water centres in one file over the top of a side wall. The side
+    walls end at the tank's top (hi[2]): above it a centre outside the inner box is over a wall (a
+    run-up that overtops it), not through it; below it, it is through one."""
+    out, over = -np.inf, 0
+    for f in files:
+        x = f["position"][f["kind"] == 0]
+        side = np.concatenate([lo[:2] - x[:, :2], x[:, :2] - hi[:2]], axis=1).max(axis=1)
+        under = x[:, 2] < hi[2]
+        beyond = max(float((lo[2] - x[:, 2]).max()), float(side[under].max()) if under.any() else -np.inf)
+        out = max(out, beyond)
+        over = max(over, int(np.count_nonzero(~under & (side > 0))))
+    return out, over
+
+
 # ---------------------------------------------------------------------------------------------------
 def dam_break(d, a):
     """A violent dam break in a tank with inner box [lo, hi] (open top). In every particle file:
@@ -193,19 +209,10 @@ def dam_break(d, a):
     check("non-finite values in the particle files", nonfinite_particles(files), 0, 0)
     check("non-finite values in diagnostics.csv", float(sum(np.count_nonzero(~np.isfinite(dg[n])) for n in dg.dtype.names)), 0, 0)
     check("fluid count change, any file - first", float(max(abs(int((f["kind"] == 0).sum()) - int(w0.sum())) for f in files)), 0, 0)
-    out = 0.0
-    over = 0
+    out, over = water_beyond_walls(files, lo, hi)
     rlo, rhi = np.inf, -np.inf
     for f in files:
         w = f["kind"] == 0
-        x = f["position"][w]
-        # the side walls end at the tank's top (hi[2]): above it a centre outside the inner box is
-        # over a wall (a run-up that overtops it), not through it; below it, it is through one
-        side = np.concatenate([lo[:2] - x[:, :2], x[:, :2] - hi[:2]], axis=1).max(axis=1)
-        under = x[:, 2] < hi[2]
-        beyond = max(float((lo[2] - x[:, 2]).max()), float(side[under].max()) if under.any() else -np.inf)
-        out = max(out, beyond)
-        over = max(over, int(np.count_nonzero(~under & (side > 0))))
         rlo, rhi = min(rlo, f["density"][w].min()), max(rhi, f["density"][w].max())
     check("largest distance of a water particle beyond a wall, any file [dp]", out / a.dp, -1, a.margin)
     print(f"  (water over the top of a side wall, outside the inner box: at most {over} particle(s) in a file)")
@@ -308,15 +315,24 @@ def dense_solid(d, a):
 def light_solid(d, a):
     """A light box released near the floor of a water tank rises and floats: check_bodies.py float
     (its centre over the last 0.3 s at the Archimedes height of the run's own water within a.tol dp,
-    its heave range below a.tol dp, no water inside it), every value finite, and its centre inside
-    the tank's inner box [lo, hi] at every row (it did not jump out)."""
+    the water on its top face counted as load, its heave range below a.heave_tol dp (default
+    a.tol), no water inside it), every value finite, its centre inside the tank's inner box
+    [lo, hi] at every row (it did not jump out), and the walls held their water: no fluid particle
+    lost and none more than a.margin dp beyond a wall's face in any file (as dam_break)."""
     B = cb.read(d)[0]
     t, X, V, R = body_arrays(B)
     arr = np.concatenate([X, V, R.reshape(len(t), -1)], axis=1)
     print(f"light_solid: {len(t)} rows to t = {t[-1]:.4g} s; rose from z = {X[0, 2]:.4f} m to {X[-1, 2]:.4f} m")
     check("non-finite values in bodies.csv", float(np.count_nonzero(~np.isfinite(arr))), 0, 0)
-    check("non-finite values in the particle files", nonfinite_particles(read_files(d)), 0, 0)
+    files = read_files(d)
+    check("non-finite values in the particle files", nonfinite_particles(files), 0, 0)
     lo, hi = np.asarray(a.lo), np.asarray(a.hi)
+    # the walls hold their water: at dp = 5 mm both dynamic rules let it through the floor's first
+    # layer as the box settles (doc/stability-full-notes.md, session 19)
+    n0 = int((files[0]["kind"] == 0).sum())
+    check("fluid count change, any file - first", float(max(abs(int((f["kind"] == 0).sum()) - n0) for f in files)), 0, 0)
+    out, _ = water_beyond_walls(files, lo, hi)
+    check("largest distance of a water particle beyond a wall, any file [dp]", out / a.dp, -1, a.margin)
     inside = np.minimum(X - lo, hi - X).min()
     check("smallest distance of the centre inside the tank's box [m]", inside, 0, 1e9)
     check("highest centre - start [dp] (it rose)", (X[:, 2].max() - X[0, 2]) / a.dp, 1, 1e9)
@@ -549,7 +565,7 @@ def main():
     # dam_break, light_solid, bodies_in_flow
     p.add_argument("--lo", type=vec, default=[0, 0, 0], help="inner lower corner of the tank [m]")
     p.add_argument("--hi", type=vec, help="inner upper corner of the tank [m]")
-    p.add_argument("--margin", type=float, default=1.0, help="dam_break: distance of a water centre beyond a wall's face allowed [dp] (1: halfway to the second wall layer)")
+    p.add_argument("--margin", type=float, default=1.0, help="dam_break, light_solid: distance of a water centre beyond a wall's face allowed [dp] (1: halfway to the second wall layer)")
     p.add_argument("--rho-lo", type=float, default=0.9, help="dam_break: lowest density / rho0")
     p.add_argument("--rho-hi", type=float, default=1.2, help="dam_break: highest density / rho0")
     p.add_argument("--energy-tol", type=float, default=0.01, help="dam_break: energy rise allowed / releasable energy")
@@ -572,6 +588,7 @@ def main():
     p.add_argument("--body-area", type=float, help="light_solid: waterplane area of the body [m^2]")
     p.add_argument("--height", type=float, help="light_solid: body height [m]")
     p.add_argument("--tol", type=float, default=0.25, help="light_solid: float tolerance [dp]; bodies_in_flow: overlap / half size")
+    p.add_argument("--heave-tol", type=float, help="light_solid: heave range allowed [dp] (default: --tol)")
     p.add_argument("--level", choices=["fill", "pressure"], default="fill", help="light_solid: the water level checked: a flat fill of the tank (default) or the pressure beside the body (both are printed)")
     # stack
     p.add_argument("--creep", type=float, default=0.1, help="stack: largest move over the last half [dp]")
