@@ -156,7 +156,7 @@ def body_frame(B, i, x):
     return (x - np.array([col(B, c)[i] for c in ("x", "y", "z")])) @ R
 
 
-def water_on_top(d, size, dp, t0):
+def water_on_top(d, B, size, dp, t0):
     """The water a floating box carries on its top face, in each particle file from t0 on: the mass
     of the water particles above the face (the body's frame) and within its footprint widened by
     dp/2. A box released under water brings a layer up with it, and on a flat top a film of one or
@@ -164,9 +164,9 @@ def water_on_top(d, size, dp, t0):
     dp = 5 mm, session 19: 248 particles, half the box's mass, at 0.4-1.3 s, 80 at 2 s; the scene
     now starts it level with the water). That mass bears on the body, so
     its draft is (M + m_top) / (rho0 A_body); the level of the rest of the water is unchanged (it
-    lost the volume m_top / rho0 and the body displaces that much more). Returns the masses [kg]."""
+    lost the volume m_top / rho0 and the body displaces that much more). B: the body's rows of
+    bodies.csv (read). Returns the masses [kg]."""
     import h5py
-    B = read(d)[0]
     t = col(B, "t")
     hs = 0.5 * np.asarray(size)
     out = []
@@ -264,7 +264,7 @@ def float_(d, a):
     if a.size:
         # the water it carries weighs on it: the draft of each particle file's load, averaged over
         # the files of the window (the load drains off the top over the run)
-        tops = water_on_top(d, a.size, a.dp, t[-1] - 0.3)
+        tops = water_on_top(d, B, a.size, a.dp, t[-1] - 0.3)
         if tops:
             mtop = float(np.mean(tops))
             print(f"  water on its top face: {mtop * 1e3:.2f} g mean over {len(tops)} files (from {min(tops) * 1e3:.2f} to"
@@ -273,8 +273,7 @@ def float_(d, a):
     zc = H - draft + 0.5 * a.height
     print(f"  expected centre ({level} level) {zc:.5f} m")
     check(f"mean centre height over the last 0.3 s - expected ({level} level), in dp", (zm - zc) / a.dp, -a.tol, a.tol)
-    heave_tol = a.tol if getattr(a, "heave_tol", None) is None else a.heave_tol
-    check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, heave_tol)
+    check("heave range over the last 0.3 s, in dp", np.ptp(z[late]) / a.dp, 0, a.tol if a.heave_tol is None else a.heave_tol)
     if a.size:
         fluid_inside_box(d, a.size, a.dp)
 

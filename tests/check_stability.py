@@ -153,6 +153,12 @@ def tank_rest(d, a):
     check("free surface (mean top of the columns) drift from the first file, largest [dp]", np.abs(tops - tops[0]).max() / a.dp, 0, a.surface)
 
 
+def fluid_count_change(files):
+    """The largest change of the fluid particle count from the first file over the files."""
+    n0 = int((files[0]["kind"] == 0).sum())
+    return float(max(abs(int((f["kind"] == 0).sum()) - n0) for f in files))
+
+
 def water_beyond_walls(files, lo, hi):
     """The largest distance of a water centre beyond the inner face of a wall of the tank [lo, hi]
     over the files [m], and the most water centres in one file over the top of a side wall. The side
@@ -208,7 +214,7 @@ def dam_break(d, a):
           f"{len(dg)} diagnostics rows; E0 = {E0:.5g} J, releasable {Erel:.5g} J")
     check("non-finite values in the particle files", nonfinite_particles(files), 0, 0)
     check("non-finite values in diagnostics.csv", float(sum(np.count_nonzero(~np.isfinite(dg[n])) for n in dg.dtype.names)), 0, 0)
-    check("fluid count change, any file - first", float(max(abs(int((f["kind"] == 0).sum()) - int(w0.sum())) for f in files)), 0, 0)
+    check("fluid count change, any file - first", fluid_count_change(files), 0, 0)
     out, over = water_beyond_walls(files, lo, hi)
     rlo, rhi = np.inf, -np.inf
     for f in files:
@@ -329,8 +335,7 @@ def light_solid(d, a):
     lo, hi = np.asarray(a.lo), np.asarray(a.hi)
     # the walls hold their water: at dp = 5 mm both dynamic rules let it through the floor's first
     # layer as the box settles (doc/stability-full-notes.md, session 19)
-    n0 = int((files[0]["kind"] == 0).sum())
-    check("fluid count change, any file - first", float(max(abs(int((f["kind"] == 0).sum()) - n0) for f in files)), 0, 0)
+    check("fluid count change, any file - first", fluid_count_change(files), 0, 0)
     out, _ = water_beyond_walls(files, lo, hi)
     check("largest distance of a water particle beyond a wall, any file [dp]", out / a.dp, -1, a.margin)
     inside = np.minimum(X - lo, hi - X).min()
