@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""How the water's particles are packed, from a run's particle files (doc/stability-full-notes.md,
+session 20): the nearest-neighbour spacing of the water (a sample of it), and its summation
+density sum_j m_j W_ij over every particle but the bodies' surface spheres against the density
+that continuity (eq. 4) carries, for the water below a height. In continuous time the two change
+alike while the water moves with the velocity that eq. 4 sees; XSPH (eq. 7) moves it with another,
+so a summation density above the carried one is water packed tighter than its pressure knows.
+
+Usage: water_packing.py OUTDIR --dp DP --files N [N ...] [--hfac 1.2] [--below 0.02] [--sample 1500]
+Reads OUTDIR/particles_NNNNN.h5 (kind 0 water, 3 surface spheres); Wendland kernel with
+h = hfac sqrt(3) dp, as sphdem's default."""
+import argparse
+import sys
+
+import h5py
+import numpy as np
+
+POISSON_MEDIAN = (3.0 * np.log(2.0) / (4.0 * np.pi)) ** (1.0 / 3.0)  # median nearest spacing of a random gas, in n^(-1/3)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("outdir")
+    ap.add_argument("--dp", type=float, required=True, help="particle spacing of the run [m]")
+    ap.add_argument("--files", type=int, nargs="+", required=True, help="particle file numbers")
+    ap.add_argument("--hfac", type=float, default=1.2, help="the run's -sph_hfac")
+    ap.add_argument("--below", type=float, default=0.02, help="summation density for the water below this z [m]")
+    ap.add_argument("--sample", type=int, default=1500, help="water particles sampled for the spacing")
+    a = ap.parse_args()
+    if a.dp <= 0 or a.hfac <= 0 or a.sample < 1:
+        sys.exit("water_packing.py: --dp and --hfac must be > 0, --sample >= 1")
+    h = a.hfac * np.sqrt(3.0) * a.dp
+    ad = 21.0 / (16.0 * np.pi * h**3)
+    rng = np.random.default_rng(0)
+    for n in a.files:
+        path = f"{a.outdir}/particles_{n:05d}.h5"
+        try:
+            with h5py.File(path, "r") as f:
+                kind, x, rho, m = f["kind"][()], f["position"][()], f["density"][()], f["mass"][()]
+        except (OSError, KeyError) as e:
+            sys.exit(f"water_packing.py: cannot read {path}: {e}")
+        water = np.where(kind == 0)[0]
+        if not len(water):
+            sys.exit(f"water_packing.py: {path} holds no water")
+        xw = x[water]
+        pick = rng.choice(len(water), min(a.sample, len(water)), replace=False)
+        nn = []
+        for s in range(0, len(pick), 100):
+            r = np.linalg.norm(xw[pick[s:s + 100], None, :] - xw[None, :, :], axis=2)
+            r[r == 0] = np.inf  # the particle itself
+            nn.append(r.min(axis=1))
+        nn = np.concatenate(nn) / a.dp
+        mass_pts = kind != 3
+        xa, ma = x[mass_pts], m[mass_pts]
+        low = water[x[water, 2] < a.below]
+        summ = np.zeros(len(low))
+        for s in range(0, len(low), 100):
+            q = np.linalg.norm(x[low[s:s + 100], None, :] - xa[None, :, :], axis=2) / h
+            summ[s:s + 100] = np.where(q < 2, ad * (1 - q / 2) ** 4 * (2 * q + 1), 0.0) @ ma
+        line = (f"{path}: {len(water)} water; nearest water neighbour / dp: median {np.median(nn):.3f}, "
+                f"5 % {np.percentile(nn, 5):.3f}, least {nn.min():.3f} (a random gas: median {POISSON_MEDIAN:.3f})")
+        if len(low):
+            line += (f"; {len(low)} water below z = {a.below:g} m: summation density {summ.mean():.1f}, "
+                     f"carried density {rho[low].mean():.2f} kg/m^3")
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
