@@ -28,6 +28,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->btension  = PETSC_TRUE; /* the paper: one pressure term for every pair */
   fl->btmax     = -1.0;
   fl->speed_bound = 1.0;
+  fl->xsph_cont = PETSC_FALSE; /* the paper: continuity with v alone */
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
   PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
@@ -41,6 +42,8 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-sph_nu", "Kinematic viscosity of the laminar term (eq. 5) [m^2/s]; 0 turns it off", "SphFluidSetFromOptions", fl->nu, &fl->nu, NULL));
   PetscCall(PetscOptionsReal("-sph_visc_alpha", "Monaghan artificial viscosity alpha [-]; 0 (default, as in the paper) turns it off", "SphFluidSetFromOptions", fl->alpha, &fl->alpha, NULL));
   PetscCall(PetscOptionsReal("-sph_xsph_eps", "XSPH coefficient epsilon (eq. 7) [-]; 0 turns it off", "SphFluidSetFromOptions", fl->eps, &fl->eps, NULL));
+  PetscCall(SphOptionsCheckBool(comm, "-sph_xsph_continuity"));
+  PetscCall(PetscOptionsBool("-sph_xsph_continuity", "The water's continuity (eq. 4) with its XSPH velocity (eq. 7), the one it moves with (default: v alone, the paper's; with it the water packs tighter than its density knows)", "SphFluidSetFromOptions", fl->xsph_cont, &fl->xsph_cont, NULL));
   PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
   PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
   PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions", fl->pmin, &fl->pmin, &fl->pclip));
@@ -58,6 +61,7 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCheck(fl->nu >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_nu must be >= 0 [m^2/s], got %g", (double)fl->nu);
   PetscCheck(fl->alpha >= 0 && fl->alpha <= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_visc_alpha must be in [0, 2], got %g", (double)fl->alpha);
   PetscCheck(fl->eps >= 0 && fl->eps <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_xsph_eps must be in [0, 1], got %g", (double)fl->eps);
+  PetscCheck(!fl->xsph_cont || fl->eps > 0, comm, PETSC_ERR_ARG_INCOMP, "-sph_xsph_continuity puts the XSPH velocity into the continuity, but -sph_xsph_eps is 0 (no XSPH): drop one of the two");
   PetscCheck(fl->delta >= 0 && fl->delta <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_delta must be in [0, 1], got %g", (double)fl->delta);
   PetscCheck(!fl->pclip || fl->pmin <= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_pressure_min must be <= 0 [Pa] (a bound above 0 would push water at rest apart), got %g", (double)fl->pmin);
   PetscFunctionReturn(0);
@@ -67,6 +71,7 @@ PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const 
 {
   PetscFunctionBeginUser;
   fl->active = active;
+  fl->xsph_cont_on = (PetscBool)(active && fl->xsph_cont && fl->eps > 0);
   fl->dp = dp;
   fl->h  = fl->hfac * PetscSqrtReal(3.0) * dp;
   for (int d = 0; d < 3; d++) fl->g[d] = g[d];
@@ -106,6 +111,7 @@ PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
   if (fl->pclip) PetscCall(PetscViewerASCIIPrintf(v, "  pressure bounded below at %g Pa (-sph_pressure_min)\n", (double)fl->pmin));
   if (fl->btmax == 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs without tension (-sph_boundary_tension false)\n"));
   else if (fl->btmax > 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs with tension bounded at %g B = %.4g Pa (-sph_boundary_tension_max)\n", (double)fl->btmax, (double)(fl->btmax * fl->B)));
+  if (fl->xsph_cont_on) PetscCall(PetscViewerASCIIPrintf(v, "  the water's continuity with its XSPH velocity (-sph_xsph_continuity)\n"));
   PetscFunctionReturn(0);
 }
 
@@ -119,7 +125,8 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
   }
   PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxscr));
   PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
-  fl->jlcap = fl->wetcap = 0;
+  PetscCall(PetscFree(fl->gxs));
+  fl->jlcap = fl->wetcap = fl->gxscap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -471,5 +478,77 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphFluidReserveGhostXSPH(SphFluid *fl, PetscInt ng)
+{
+  PetscFunctionBeginUser;
+  if (ng <= fl->gxscap && fl->gxs) PetscFunctionReturn(0);
+  PetscCall(PetscFree(fl->gxs));
+  fl->gxscap = ng + ng / 10 + 64;
+  PetscCall(PetscMalloc1(3 * fl->gxscap, &fl->gxs));
+  PetscFunctionReturn(0);
+}
+
+/* For each owned water particle i, over every particle j of its 27 cells but the bodies' surface
+   spheres: the part of eq. 4 that the XSPH corrections make, m_j (dv_i - dv_j) . r_ij F(r_ij),
+   dv_j = 0 off the water. Not pair-symmetric (each i sums its own), so the ghosts need only their
+   corrections. The corrections are integers in units of xsph_unit (fluid.h), differenced in double. */
+PetscErrorCode SphFluidXSPHContinuity(SphFluid *fl, const SphGrid *g, const SphPairSet set[2])
+{
+  const SphKernel    *K = &fl->kernel;
+  const SphKernelType kt = fl->ktype;
+  const PetscReal     s2 = K->support * K->support, xu = fl->xsph_unit;
+  const int32_t      *xsb[2];
+  const float         s2f = (float)(s2 * (1.0 + 1e-4));
+  PetscReal          *drho = fl->drho[0];
+  PetscInt *restrict  jl = fl->jl;
+  int *restrict       mk = fl->mk;
+  PetscLogDouble      npairs = 0;
+
+  PetscFunctionBeginUser;
+  if (!fl->xsph_cont_on) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_FluidXSPH, 0, 0, 0, 0));
+  xsb[0] = fl->xsph[0];
+  xsb[1] = fl->gxs;
+  PetscCheck(SphGridMaxCellCount(g) <= fl->jlcap, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The sweep's scratch holds %" PetscInt_FMT " particles, a cell %" PetscInt_FMT ": run SphFluidComputeRates first", fl->jlcap, SphGridMaxCellCount(g));
+  for (PetscInt a = 0; a < g->nactive_owned; a++) {
+    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
+    for (PetscInt i = i0; i < i1 && set[0].kind[i] == SPH_KIND_FLUID; i++) { /* the cell's water comes first */
+      const PetscReal xi = set[0].x[3 * i], yi = set[0].x[3 * i + 1], zi = set[0].x[3 * i + 2];
+      const PetscReal ui = xsb[0][3 * i], vi = xsb[0][3 * i + 1], wi = xsb[0][3 * i + 2];
+      const float     xif = fl->xf[0][i], yif = fl->yf[0][i], zif = fl->zf[0][i];
+      PetscReal       d  = 0;
+      for (int n = 0; n < 27; n++) {
+        const PetscInt    cb = c + g->full[n];
+        const int         sb = g->owner[cb] == g->rank ? 0 : 1;
+        const SphPairSet *B  = &set[sb];
+        const int32_t    *X  = xsb[sb];
+        const PetscInt    b0 = g->start[cb], len = g->count[cb];
+        const float *restrict Xf = fl->xf[sb] + b0, *restrict Yf = fl->yf[sb] + b0, *restrict Zf = fl->zf[sb] + b0;
+        PetscInt          nh = 0;
+        /* the sweep's single-precision filter (surface spheres sit far away there), then the exact test */
+        for (PetscInt k = 0; k < len; k++) {
+          const float ex = xif - Xf[k], ey = yif - Yf[k], ez = zif - Zf[k];
+          mk[k] = (ex * ex + ey * ey + ez * ez) < s2f;
+        }
+        for (PetscInt k = 0; k < len; k++) { jl[nh] = b0 + k; nh += mk[k]; }
+        for (PetscInt l = 0; l < nh; l++) {
+          const PetscInt  j  = jl[l];
+          const PetscReal dx = xi - B->x[3 * j], dy = yi - B->x[3 * j + 1], dz = zi - B->x[3 * j + 2];
+          const PetscReal r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= s2 || r2 == 0) continue; /* r2 = 0: i itself */
+          const int       w  = B->kind[j] == SPH_KIND_FLUID;
+          const PetscReal du = ui - (w ? X[3 * j] : 0), dv = vi - (w ? X[3 * j + 1] : 0), dw = wi - (w ? X[3 * j + 2] : 0);
+          d += B->m[j] * (du * dx + dv * dy + dw * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
+          npairs++;
+        }
+      }
+      drho[i] += xu * d;
+    }
+  }
+  PetscCall(PetscLogFlops(20.0 * npairs));
+  PetscCall(PetscLogEventEnd(SPH_FluidXSPH, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -68,6 +68,17 @@ add_test(NAME scene_ranks_agree_boundary_xsph_check COMMAND ${SPHDEM_PYTHON} ${C
          --rtol 1e-9 ${bx_dir}/np1 ${bx_dir}/np2 ${bx_dir}/np3)
 set_tests_properties(scene_ranks_agree_boundary_xsph_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_boundary_xsph TIMEOUT 60)
 
+# The same with the water's XSPH velocity in its own continuity (-sph_xsph_continuity): each water
+# particle sums its own second pass over its 27 cells, reading the ghosts' broadcast corrections.
+set(xc_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_xsph_continuity)
+sphdem_scene_clean(ranks_agree_xsph_continuity)
+foreach(np 1 2 3)
+  sphdem_scene_run(ranks_agree_xsph_continuity np${np} ${np} 120 -options_file ${db} -sph_xsph_continuity)
+endforeach()
+add_test(NAME scene_ranks_agree_xsph_continuity_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+         --rtol 1e-9 ${xc_dir}/np1 ${xc_dir}/np2 ${xc_dir}/np3)
+set_tests_properties(scene_ranks_agree_xsph_continuity_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_xsph_continuity TIMEOUT 60)
+
 # Repartitions during the run (a load-imbalance threshold every check exceeds, a check every 5 steps):
 # the cell map changes and particles migrate mid-run; the result must still be the 1-rank one.
 sphdem_scene_clean(ranks_agree_repartition)
@@ -162,6 +173,7 @@ sphdem_scene_bad(boundary_tension_max_conflict "-sph_boundary_tension false allo
 sphdem_scene_bad(boundary_relax_time_range "-sph_boundary_relax_time must be >= 0 s" ${tiny} -sph_boundary_relax_time -0.1)
 sphdem_scene_bad(boundary_relax_time_extrapolated "-sph_boundary_relax_time 0.05 acts on dynamic walls, but -sph_boundary_walls is extrapolated" ${tiny} -sph_boundary_walls extrapolated -sph_boundary_relax_time 0.05)
 sphdem_scene_bad(boundary_relax_time_no_water "Option -sph_boundary_relax_time was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${PROJECT_SOURCE_DIR}/examples/sphere_drop/sphere_drop.opts -out_none -sph_boundary_relax_time 0.05)
+sphdem_scene_bad(xsph_continuity_no_xsph "-sph_xsph_continuity puts the XSPH velocity into the continuity, but -sph_xsph_eps is 0" ${tiny} -sph_xsph_eps 0 -sph_xsph_continuity)
 sphdem_scene_bad(body_repulsion_range "-sph_body_repulsion must be in \\[0, 10\\], got -1" ${tiny} -sph_body_repulsion -1)
 sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
 sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"

@@ -39,9 +39,13 @@ typedef struct {
                               (< 0: not given, no bound; -sph_boundary_tension false sets 0) */
   PetscReal        g[3];   /* gravity, from the scene */
   PetscReal        speed_bound; /* the water's speeds stay below speed_bound c0 (the time loop's guard; default 1) */
+  PetscBool        xsph_cont; /* -sph_xsph_continuity: the water's continuity (eq. 4) with the XSPH velocity it moves with */
   /* derived */
   PetscBool        active; /* the scene holds water */
   PetscBool        wall_pmin0; /* fixed walls' pressure bounded below at 0 in the sweep (-sph_boundary_relax_time, boundary.h) */
+  PetscBool        xsph_cont_on; /* -sph_xsph_continuity with water and XSPH: the second pass runs */
+  int32_t         *gxs;        /* the ghosts' XSPH corrections for that pass (halo broadcast) */
+  PetscInt         gxscap;
   PetscReal        dp, h, B, eta2, gmag;
   SphKernel        kernel;
   /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH
@@ -84,6 +88,13 @@ PETSC_EXTERN PetscErrorCode SphFluidReserve(SphFluid *, PetscInt s, PetscInt n);
 /* The pair sweep: rates of every particle of set 0 from all its neighbours in sets 0 and 1.
    track_mu: also find max |mu| for the acoustic time-step limit (needed once per step). */
 PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2], PetscBool track_mu);
+/* -sph_xsph_continuity, after the sweep: adds to each owned water particle's density rate the part
+   of eq. 4 that its and its water neighbours' XSPH corrections make,
+   sum_j m_j (dv_i - dv_j) . grad_i W_ij (dv = 0 for boundary particles), so that its density sees
+   the velocity it moves with. Room for the ghosts' corrections (ng of them) first, in fl->gxs,
+   which the caller fills by a halo broadcast of fl->xsph[0]. */
+PETSC_EXTERN PetscErrorCode SphFluidReserveGhostXSPH(SphFluid *, PetscInt ng);
+PETSC_EXTERN PetscErrorCode SphFluidXSPHContinuity(SphFluid *, const SphGrid *, const SphPairSet set[2]);
 
 /* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication; with -sph_pressure_min
    the tension below that bound is cut off. */
