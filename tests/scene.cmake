@@ -28,56 +28,42 @@ function(sphdem_scene_run case test np timeout)
                        FIXTURES_REQUIRED scene_${case}_clean FIXTURES_SETUP scene_${case})
 endfunction()
 
+# sphdem_ranks_agree(case [sphdem options]): the dam break with an obstacle (${db}) on 1, 2 and 3
+# ranks with the options, and scene_<case>_check: the three agree to 1e-9 of each field's scale.
+function(sphdem_ranks_agree case)
+  set(dir ${SPHDEM_SCENE_OUT}/scene_${case})
+  sphdem_scene_clean(${case})
+  foreach(np 1 2 3)
+    sphdem_scene_run(${case} np${np} ${np} 120 -options_file ${db} ${ARGN})
+  endforeach()
+  add_test(NAME scene_${case}_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
+           --rtol 1e-9 ${dir}/np1 ${dir}/np2 ${dir}/np3)
+  set_tests_properties(scene_${case}_check PROPERTIES FIXTURES_REQUIRED scene_${case} TIMEOUT 60)
+endfunction()
+
 # ---------------------------------------------------------------------------------------------------
 # ranks_agree: the same 60 fixed steps of a dam break with an obstacle on 1, 2 and 3 ranks give the
 # same particles (by /id) with position, velocity, density and pressure equal to 1e-9 of each field's
 # scale. With every pair term on (artificial viscosity, laminar viscosity, XSPH, Fourtakas density
 # diffusion) as the scene file sets them.
 set(db ${SPHDEM_SCENES}/dam_break_obstacle.opts)
-set(ranks_agree_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree)
-sphdem_scene_clean(ranks_agree)
-foreach(np 1 2 3)
-  sphdem_scene_run(ranks_agree np${np} ${np} 120 -options_file ${db})
-endforeach()
-add_test(NAME scene_ranks_agree_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
-         --rtol 1e-9 ${ranks_agree_dir}/np1 ${ranks_agree_dir}/np2 ${ranks_agree_dir}/np3)
-set_tests_properties(scene_ranks_agree_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree TIMEOUT 60)
+sphdem_ranks_agree(ranks_agree)
 
 # The same with Molteni-Colagrossi density diffusion instead of Fourtakas': isolates the Fourtakas
 # term (its second-order hydrostatic part is not antisymmetric in the pair, so the result depends on
 # the order in which a pair is visited, and that order changes with the decomposition). The 1-rank
 # run is also the reference of ranks_agree_repartition.
 set(mol_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_molteni)
-sphdem_scene_clean(ranks_agree_molteni)
-foreach(np 1 2 3)
-  sphdem_scene_run(ranks_agree_molteni np${np} ${np} 120 -options_file ${db} -sph_density_diffusion molteni)
-endforeach()
+sphdem_ranks_agree(ranks_agree_molteni -sph_density_diffusion molteni)
 set_tests_properties(scene_ranks_agree_molteni_np1 PROPERTIES FIXTURES_SETUP "scene_ranks_agree_molteni;scene_ranks_agree_molteni_ref")
-add_test(NAME scene_ranks_agree_molteni_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
-         --rtol 1e-9 ${mol_dir}/np1 ${mol_dir}/np2 ${mol_dir}/np3)
-set_tests_properties(scene_ranks_agree_molteni_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_molteni TIMEOUT 60)
 
 # The same with the water's XSPH velocity in the walls' continuity (-sph_boundary_xsph): its pass
 # reads the XSPH corrections of ghost water, broadcast after the sweep.
-set(bx_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_boundary_xsph)
-sphdem_scene_clean(ranks_agree_boundary_xsph)
-foreach(np 1 2 3)
-  sphdem_scene_run(ranks_agree_boundary_xsph np${np} ${np} 120 -options_file ${db} -sph_boundary_xsph)
-endforeach()
-add_test(NAME scene_ranks_agree_boundary_xsph_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
-         --rtol 1e-9 ${bx_dir}/np1 ${bx_dir}/np2 ${bx_dir}/np3)
-set_tests_properties(scene_ranks_agree_boundary_xsph_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_boundary_xsph TIMEOUT 60)
+sphdem_ranks_agree(ranks_agree_boundary_xsph -sph_boundary_xsph)
 
 # The same with the water's XSPH velocity in its own continuity (-sph_xsph_continuity): each water
 # particle sums its own second pass over its 27 cells, reading the ghosts' broadcast corrections.
-set(xc_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_xsph_continuity)
-sphdem_scene_clean(ranks_agree_xsph_continuity)
-foreach(np 1 2 3)
-  sphdem_scene_run(ranks_agree_xsph_continuity np${np} ${np} 120 -options_file ${db} -sph_xsph_continuity)
-endforeach()
-add_test(NAME scene_ranks_agree_xsph_continuity_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py
-         --rtol 1e-9 ${xc_dir}/np1 ${xc_dir}/np2 ${xc_dir}/np3)
-set_tests_properties(scene_ranks_agree_xsph_continuity_check PROPERTIES FIXTURES_REQUIRED scene_ranks_agree_xsph_continuity TIMEOUT 60)
+sphdem_ranks_agree(ranks_agree_xsph_continuity -sph_xsph_continuity)
 
 # Repartitions during the run (a load-imbalance threshold every check exceeds, a check every 5 steps):
 # the cell map changes and particles migrate mid-run; the result must still be the 1-rank one.
