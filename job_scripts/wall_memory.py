@@ -15,6 +15,8 @@ import sys
 import h5py
 import numpy as np
 
+from water_packing import kernel_sums, wendland
+
 
 def load(path):
     with h5py.File(path, "r") as f:
@@ -23,19 +25,10 @@ def load(path):
     return {k: v[o] for k, v in p.items()}
 
 
-def kernel_sums(p, sel, h):
-    """sum_j m_j W(|x_b - x_j|) over the water j, for each particle b of sel (Wendland, support 2h)."""
-    ad = 21.0 / (16.0 * np.pi * h**3)
+def water_sums(p, sel, h):
+    """The water's kernel sum at each particle of sel."""
     water = p["kind"] == 0
-    xw, mw = p["position"][water], p["mass"][water]
-    xs = p["position"][sel]
-    out = np.zeros(len(xs))
-    for a in range(0, len(xs), 100):
-        r = np.linalg.norm(xs[a:a + 100, None, :] - xw[None, :, :], axis=2)
-        q = r / h
-        w = np.where(q < 2, ad * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
-        out[a:a + 100] = w @ mw
-    return out
+    return kernel_sums(p["position"][sel], p["position"][water], p["mass"][water], h)
 
 
 def box(s, name, n):
@@ -75,14 +68,14 @@ def main():
     under = (x[:, 0] > foot[0]) & (x[:, 0] < foot[2]) & (x[:, 1] > foot[1]) & (x[:, 1] < foot[3])
     rho0 = a.rho0
     print(f"wall_memory: {files[0]} -> {files[1]}; h = {h:.5g} m; one water particle at 1 dp adds "
-          f"{np.median(p0['mass'][p0['kind'] == 0]) * 21 / (16 * np.pi * h**3) * (1 - a.dp / h / 2) ** 4 * (2 * a.dp / h + 1):.1f} kg/m^3 to a kernel sum")
+          f"{np.median(p0['mass'][p0['kind'] == 0]) * float(wendland(a.dp, h)):.1f} kg/m^3 to a kernel sum")
     for lay in range(a.layers):
         layer = (p1["kind"] == 1) & inside & (np.abs(x[:, 2] + (lay + 0.5) * a.dp) < 0.1 * a.dp)
         for name, s in (("under the footprint", layer & under), ("beside it", layer & ~under)):
             if not s.any():
                 continue
             drho = p1["density"][s] - p0["density"][s]
-            dsum = kernel_sums(p1, s, h) - kernel_sums(p0, s, h)
+            dsum = water_sums(p1, s, h) - water_sums(p0, s, h)
             free = ~np.isclose(p1["density"][s], rho0, atol=1e-9)  # not at the floor now
             res = (drho - dsum)[free]
             print(f"  layer {lay + 1} {name}: {s.sum()} particles, p {p1['pressure'][s].mean():.0f} Pa "

@@ -18,6 +18,21 @@ import numpy as np
 POISSON_MEDIAN = (3.0 * np.log(2.0) / (4.0 * np.pi)) ** (1.0 / 3.0)  # median nearest spacing of a random gas, in n^(-1/3)
 
 
+def wendland(r, h):
+    """The Wendland kernel W(r) of sphdem (eq. 3, support 2h) [1/m^3]."""
+    q = r / h
+    return np.where(q < 2, 21.0 / (16.0 * np.pi * h**3) * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
+
+
+def kernel_sums(at, x, m, h):
+    """sum_j m_j W(|at_i - x_j|) for each point at_i, over the particles x_j of masses m_j, in
+    blocks of 100 points [kg/m^3]."""
+    out = np.zeros(len(at))
+    for s in range(0, len(at), 100):
+        out[s:s + 100] = wendland(np.linalg.norm(at[s:s + 100, None, :] - x[None, :, :], axis=2), h) @ m
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("outdir")
@@ -30,7 +45,6 @@ def main():
     if a.dp <= 0 or a.hfac <= 0 or a.sample < 1:
         sys.exit("water_packing.py: --dp and --hfac must be > 0, --sample >= 1")
     h = a.hfac * np.sqrt(3.0) * a.dp
-    ad = 21.0 / (16.0 * np.pi * h**3)
     rng = np.random.default_rng(0)
     for n in a.files:
         path = f"{a.outdir}/particles_{n:05d}.h5"
@@ -51,12 +65,8 @@ def main():
             nn.append(r.min(axis=1))
         nn = np.concatenate(nn) / a.dp
         mass_pts = kind != 3
-        xa, ma = x[mass_pts], m[mass_pts]
         low = water[x[water, 2] < a.below]
-        summ = np.zeros(len(low))
-        for s in range(0, len(low), 100):
-            q = np.linalg.norm(x[low[s:s + 100], None, :] - xa[None, :, :], axis=2) / h
-            summ[s:s + 100] = np.where(q < 2, ad * (1 - q / 2) ** 4 * (2 * q + 1), 0.0) @ ma
+        summ = kernel_sums(x[low], x[mass_pts], m[mass_pts], h)
         line = (f"{path}: {len(water)} water; nearest water neighbour / dp: median {np.median(nn):.3f}, "
                 f"5 % {np.percentile(nn, 5):.3f}, least {nn.min():.3f} (a random gas: median {POISSON_MEDIAN:.3f})")
         if len(low):

@@ -78,8 +78,6 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscFunctionBeginUser;
   PetscCall(PetscFree(b->acc));
   PetscCall(PetscFree(b->rep_ft));
-  PetscCall(PetscFree(b->gxs));
-  b->gxscap = 0;
   PetscCall(PetscFree7(b->cx, b->cy, b->cz, b->cj, b->cl, b->cset, b->cmk));
   b->ccap = 0;
   PetscFunctionReturn(0);
@@ -171,7 +169,7 @@ PetscErrorCode SphBoundaryExtrapolate(SphBoundary *bd, const SphFluid *fl, const
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], SphHalo *h, const int32_t *xs, PetscReal *drho)
+PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscReal *drho)
 {
   const SphKernel    *K = &fl->kernel;
   const SphKernelType kt = fl->ktype;
@@ -184,14 +182,8 @@ PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, co
   PetscFunctionBeginUser;
   if (!bd->xsph_on) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_BoundaryXSPH, 0, 0, 0, 0));
-  if (set[1].n > bd->gxscap) {
-    PetscCall(PetscFree(bd->gxs));
-    bd->gxscap = set[1].n + set[1].n / 10 + 64;
-    PetscCall(PetscMalloc1(3 * bd->gxscap, &bd->gxs));
-  }
-  PetscCall(SphHaloBcastInt3(h, xs, bd->gxs));
-  xsb[0] = xs;
-  xsb[1] = bd->gxs;
+  xsb[0] = fl->xsph[0];
+  xsb[1] = fl->gxs;
   {
     /* scratch for the water of 27 cells */
     const PetscInt maxc = SphGridMaxCellCount(g);

@@ -71,7 +71,7 @@ PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const 
 {
   PetscFunctionBeginUser;
   fl->active = active;
-  fl->xsph_cont_on = (PetscBool)(active && fl->xsph_cont && fl->eps > 0);
+  fl->xsph_cont_on = (PetscBool)(active && fl->xsph_cont); /* with -sph_xsph_eps > 0 (SphFluidSetFromOptions) */
   fl->dp = dp;
   fl->h  = fl->hfac * PetscSqrtReal(3.0) * dp;
   for (int d = 0; d < 3; d++) fl->g[d] = g[d];

@@ -71,12 +71,12 @@ static PetscErrorCode Rates(SphSim *sim, const SphFields *f, PetscBool track_mu,
       PetscCall(SphHaloUpdateDensity(h, f));
     }
     PetscCall(SphFluidComputeRates(&sim->fluid, &sim->grid, set, track_mu));
-    if (sim->fluid.xsph_cont_on) {
+    if (sim->boundary.xsph_on || sim->fluid.xsph_cont_on) { /* the XSPH velocity in continuity: the ghosts' corrections, once for both passes */
       PetscCall(SphFluidReserveGhostXSPH(&sim->fluid, h->ng));
       PetscCall(SphHaloBcastInt3(h, sim->fluid.xsph[0], sim->fluid.gxs));
       PetscCall(SphFluidXSPHContinuity(&sim->fluid, &sim->grid, set));
+      PetscCall(SphBoundaryXSPHContinuity(&sim->boundary, &sim->fluid, &sim->grid, set, sim->fluid.drho[0]));
     }
-    PetscCall(SphBoundaryXSPHContinuity(&sim->boundary, &sim->fluid, &sim->grid, set, h, sim->fluid.xsph[0], sim->fluid.drho[0]));
     if (sim->boundary.wall_repel) PetscCall(SphBoundaryRepelWalls(&sim->boundary, &sim->grid, &set[0], sim->fluid.acc[0]));
     if (sim->boundary.repel) PetscCall(SphBoundaryRepel(&sim->boundary, &sim->grid, &set[0], &sim->bodies, sim->fluid.acc[0]));
   }

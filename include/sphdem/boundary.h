@@ -55,8 +55,6 @@ typedef struct {
   SphBoundaryRule bodies;    /* -sph_boundary_bodies: the boundary layers of bodies */
   PetscBool       xsph;      /* -sph_boundary_xsph: the water's XSPH velocity in the dynamic boundary's continuity */
   PetscBool       xsph_on;   /* ... and it runs: water with XSPH and some dynamic boundary */
-  int32_t        *gxs;       /* [3 gxscap] the ghosts' XSPH corrections, fixed point (fluid.h) */
-  PetscInt        gxscap;
   /* the XSPH pass's scratch: the water of one cell's 27 neighbours, single-precision coordinates
      for the filter and (set, index) of each, and the filter's mask and list */
   float          *cx, *cy, *cz;
@@ -125,8 +123,9 @@ PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, con
 PETSC_EXTERN PetscErrorCode SphBoundaryRepelWalls(SphBoundary *, const SphGrid *, const SphPairSet *own, PetscReal *acc);
 /* Adds to drho (the owned particles' density rates, indexed as set[0]) the water's XSPH velocity
    term of each owned dynamic boundary particle's continuity, -sum_j m_j dv_j . grad_b W_bj, from
-   the corrections xs of the owned water (the sweep's, [n][3]) and of the ghosts (broadcast here). */
-PETSC_EXTERN PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], SphHalo *, const int32_t *xs, PetscReal *drho);
+   the corrections of the owned water (the sweep's, fl->xsph[0]) and of the ghosts (fl->gxs, which
+   the caller broadcasts: SphFluidReserveGhostXSPH). */
+PETSC_EXTERN PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], PetscReal *drho);
 /* Does a particle of this kind integrate continuity (fluid, dynamic boundary)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {

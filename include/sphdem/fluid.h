@@ -43,7 +43,7 @@ typedef struct {
   /* derived */
   PetscBool        active; /* the scene holds water */
   PetscBool        wall_pmin0; /* fixed walls' pressure bounded below at 0 in the sweep (-sph_boundary_relax_time, boundary.h) */
-  PetscBool        xsph_cont_on; /* -sph_xsph_continuity with water and XSPH: the second pass runs */
+  PetscBool        xsph_cont_on; /* -sph_xsph_continuity with water: the second pass runs */
   int32_t         *gxs;        /* the ghosts' XSPH corrections for that pass (halo broadcast) */
   PetscInt         gxscap;
   PetscReal        dp, h, B, eta2, gmag;
