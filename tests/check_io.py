@@ -2,8 +2,9 @@
 """Independent reader for the output of tests/test_io.c: check_io.py DIR NRANKS [--empty]
 
 Checks the two particle files (counts, shapes, dtypes, values as the known function of the global
-id, the time/step attributes, the owner ranks), the XDMF index (parses, two temporal grids with the
-right times, every file.h5:/path it names exists with the stated Dimensions and number type) and
+id, the time/step attributes, the owner ranks, /connectivity 0..n-1), the XDMF index (parses, two
+temporal grids with the right times, a Polyvertex topology on the file's /connectivity, every
+file.h5:/path it names exists with the stated Dimensions and number type) and
 diagnostics.csv (header and two rows). Exits 1 with a message on the first failure."""
 import csv
 import os
@@ -51,7 +52,7 @@ def expected(ids, t):
 
 DTYPES = {"position": np.float64, "velocity": np.float64, "density": np.float64,
           "pressure": np.float64, "mass": np.float64, "kind": np.int32, "id": np.int64,
-          "rank": np.int32}
+          "rank": np.int32, "connectivity": np.int32}
 
 
 def check_particles(path, k, counts):
@@ -87,6 +88,9 @@ def check_particles(path, k, counts):
             if not np.allclose(got, val, rtol=1e-14, atol=atol):
                 bad = tuple(int(i) for i in np.argwhere(~np.isclose(got, val, rtol=1e-14, atol=atol))[0])
                 fail(f"{path}: /{name} wrong at {bad}: {got[bad]} vs {val[bad]}")
+        # the XDMF topology's vertex cells: point i is cell i, across the ranks' blocks
+        if not np.array_equal(f["connectivity"][...], np.arange(n)):
+            fail(f"{path}: /connectivity is not 0..{n - 1}")
         rank = f["rank"][...]
         # rank r's block starts at the sum of the counts of ranks < r
         want = np.repeat(np.arange(len(counts), dtype=np.int32), counts)
@@ -123,6 +127,9 @@ def check_xdmf(d, n):
         top = g.find("./Topology")
         if top is None or top.get("TopologyType") != "Polyvertex" or int(top.get("NumberOfElements")) != n:
             fail(f"{path}: grid {k} topology is not Polyvertex with {n} elements")
+        conn = top.findall("./DataItem")
+        if len(conn) != 1 or (conn[0].text or "").strip() != f"particles_{k:05d}.h5:/connectivity":
+            fail(f"{path}: grid {k} topology does not reference its file's /connectivity")
         geo = g.find("./Geometry")
         if geo is None or geo.get("GeometryType") != "XYZ":
             fail(f"{path}: grid {k} geometry is not XYZ")
@@ -132,8 +139,8 @@ def check_xdmf(d, n):
         if names != want:
             fail(f"{path}: grid {k} attributes {names}, expected {want}")
         items = g.findall(".//DataItem")
-        if len(items) != 8:
-            fail(f"{path}: grid {k} has {len(items)} DataItems, expected 8")
+        if len(items) != 9:
+            fail(f"{path}: grid {k} has {len(items)} DataItems, expected 9")
         for it in items:
             ref = (it.text or "").strip()
             fname, sep, dset = ref.partition(":")

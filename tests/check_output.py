@@ -13,8 +13,9 @@ DIR is the -out_dir of a fixed-step run (-ts_dt DT) of P ranks, LOG its standard
     (HDF5 rows are written in rank order), every rank present; the root attributes time (the output
     time to 1e-9 I) and step (time / DT), increasing;
   * sphdem.xmf parses, is one temporal collection with one Uniform grid per file, in order, with the
-    file's time, a Polyvertex topology of N elements and XYZ geometry, and every "file.h5:/dataset"
-    it references exists, with the stated Dimensions and a NumberType/Precision matching the dtype;
+    file's time, a Polyvertex topology of N elements on the file's /connectivity (int32 0..N-1: one
+    vertex cell per particle) and XYZ geometry, and every "file.h5:/dataset" it references exists,
+    with the stated Dimensions and a NumberType/Precision matching the dtype;
   * diagnostics.csv: its header, one row every K steps, nparticles N, time = step DT.
 Exits 1 with a message on the first failure."""
 import argparse
@@ -124,8 +125,11 @@ def main():
                 if f[ds].shape != shape or f[ds].dtype != np.dtype(dt):
                     fail(f"{path}: /{ds} is {f[ds].shape} {f[ds].dtype}, expected {shape} {np.dtype(dt)}")
             d = {ds: f[ds][...] for ds in DTYPES}
+            conn = f["connectivity"][...] if "connectivity" in f else None
             t, step = float(f.attrs["time"]), int(f.attrs["step"])
         attr_times.append(t)
+        if conn is None or conn.dtype != np.int32 or not np.array_equal(conn, np.arange(N)):
+            fail(f"{path}: /connectivity is not int32 0..{N - 1}")
         order = np.argsort(d["id"])
         if not np.array_equal(d["id"][order], np.arange(N)):
             fail(f"{path}: /id is not 0..{N - 1} each once")
@@ -181,6 +185,9 @@ def main():
         top, geo = g.find("Topology"), g.find("Geometry")
         if top is None or top.get("TopologyType") != "Polyvertex" or int(top.get("NumberOfElements")) != N:
             fail(f"{xmf}: grid {k} topology is not Polyvertex of {N} elements")
+        conn = top.findall("DataItem")
+        if len(conn) != 1 or conn[0].text.strip() != f"{files[k]}:/connectivity":
+            fail(f"{xmf}: grid {k} topology does not reference {files[k]}:/connectivity")
         if geo is None or geo.get("GeometryType") != "XYZ":
             fail(f"{xmf}: grid {k} geometry is not XYZ")
         names = {at.get("Name") for at in g.findall("Attribute")}

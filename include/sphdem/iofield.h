@@ -36,7 +36,8 @@ typedef struct {
   void (*Get)(const SphFields *f, const SphIOFieldContext *ctx, void *buf, const void **data);
 } SphIOFieldOps;
 
-/* Register (or replace) the field `name`; registers the built-in ones first. */
+/* Register (or replace) the field `name` (not position or connectivity, the files' own datasets);
+   registers the built-in ones first. */
 PETSC_EXTERN PetscErrorCode SphIOFieldRegister(const char name[], const SphIOFieldOps *);
 /* The built-in fields: velocity, density, pressure, mass, kind, rank, id, body, normal,
    surface_distance. Once. */

@@ -256,6 +256,13 @@ static void XdmfItem(FILE *fp, const char *file, const char *dset, PetscInt64 n,
   else fprintf(fp, "          <DataItem Dimensions=\"%" PetscInt64_FMT "\" NumberType=\"%s\" Precision=\"%d\" Format=\"HDF\">%s:/%s</DataItem>\n", n, ntype, prec, file, dset);
 }
 
+/* The topology's connectivity dataset (point i is vertex cell i): int32 while the count fits, so
+   that it costs 4 bytes per particle. */
+static int ConnectivityPrecision(PetscInt64 n)
+{
+  return n <= INT32_MAX ? 4 : 8;
+}
+
 static void XdmfAttribute(FILE *fp, const SphIOEntry *e, const char *name, const char *atype, int ncol, const char *ntype, int prec)
 {
   fprintf(fp, "        <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n", name, atype);
@@ -281,7 +288,10 @@ static int WriteXdmf(SphIO io, PetscInt nfield, const SphIOFieldOps *const *fiel
 
     fprintf(fp, "      <Grid Name=\"step_%05" PetscInt_FMT "\" GridType=\"Uniform\">\n", k);
     fprintf(fp, "        <Time Value=\"%.17g\"/>\n", (double)e->time);
-    fprintf(fp, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%" PetscInt64_FMT "\" NodesPerElement=\"1\"/>\n", e->n);
+    /* explicit connectivity: without it the Xdmf3 readers (ParaView's default) and meshio build no cells */
+    fprintf(fp, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%" PetscInt64_FMT "\" NodesPerElement=\"1\">\n", e->n);
+    XdmfItem(fp, e->file, "connectivity", e->n, 1, "Int", ConnectivityPrecision(e->n));
+    fprintf(fp, "        </Topology>\n");
     fprintf(fp, "        <Geometry GeometryType=\"XYZ\">\n");
     XdmfItem(fp, e->file, "position", e->n, 3, "Float", 8);
     fprintf(fp, "        </Geometry>\n");
@@ -373,6 +383,15 @@ PetscErrorCode SphIOWriteParticles(SphIO io, PetscReal t, PetscInt step, const S
     const double  time64 = t;
 
     PetscCall(SphH5WriteDataset(fid, dxpl, "position", F64, D, 3, N, o, n, f->x, fname));
+    if (ConnectivityPrecision(nglob) == 4) { /* this rank's rows: off, ..., off + n - 1 */
+      int32_t *c = (int32_t *)io->buf;
+      for (PetscInt i = 0; i < f->n; i++) c[i] = (int32_t)(off + i);
+      PetscCall(SphH5WriteDataset(fid, dxpl, "connectivity", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, N, o, n, c, fname));
+    } else {
+      int64_t *c = (int64_t *)io->buf;
+      for (PetscInt i = 0; i < f->n; i++) c[i] = off + i;
+      PetscCall(SphH5WriteDataset(fid, dxpl, "connectivity", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, N, o, n, c, fname));
+    }
     for (PetscInt q = 0; q < nfield; q++) {
       const SphIOFieldType ty   = field[q]->type;
       const void          *data = NULL;

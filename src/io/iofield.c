@@ -1,5 +1,6 @@
 #include <sphdem/iofield.h>
 #include <sphdem/registry.h>
+#include <string.h>
 
 static SphRegistry          Fields = {.what = "output field", .size = sizeof(SphIOFieldOps)};
 static const SphIOFieldOps *List[SPH_REGISTRY_MAX];
@@ -29,6 +30,8 @@ PetscErrorCode SphIOFieldRegister(const char name[], const SphIOFieldOps *ops)
   PetscCall(SphIOFieldRegisterAll());
   PetscCheck(ops && ops->Get && (ops->ncol == 1 || ops->ncol == 3) && ops->type >= SPH_IO_F64 && ops->type <= SPH_IO_I64, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
              "Output field \"%s\": Get is required, with 1 or 3 values per particle of type float64, int32 or int64", name ? name : "(null)");
+  /* the particle files' own datasets (io.c): the geometry and the XDMF topology's connectivity */
+  PetscCheck(!name || (strcmp(name, "position") && strcmp(name, "connectivity")), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Output field \"%s\": the name is taken by the particle files' own dataset", name);
   PetscCall(SphRegistryAdd(&Fields, name, ops, NULL));
   for (PetscInt k = 0; k < Fields.n; k++) List[k] = (const SphIOFieldOps *)Fields.entry[k];
   PetscFunctionReturn(0);
