@@ -3,7 +3,8 @@
 # Debian 12 (bookworm), as root or with sudo.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config petsc-dev libhdf5-openmpi-dev libmetis-dev openmpi-bin
-      python3 python3-numpy python3-h5py python3-matplotlib)
+      python3 python3-numpy python3-h5py python3-matplotlib
+      python3-paraview)  # pvpython: the test that opens sphdem.xmf with ParaView's readers
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -40,3 +40,22 @@ sphdem_c_test_fails(io_bad_dir test_io.c 2 "Cannot create output directory .*tes
 # An output field registered by the test itself (one table, one registration line): written into
 # every particle file (equal to |velocity| row by row) and listed in every step of sphdem.xmf.
 sphdem_c_test(io_field_plugin test_iofield.c 2 -options_file ${CMAKE_CURRENT_SOURCE_DIR}/scenes/tiny_tank.opts -out_dir ${CMAKE_CURRENT_BINARY_DIR}/io_field_plugin)
+
+# ParaView's readers on a real run's sphdem.xmf (check_paraview.py through pvpython): Xdmf3ReaderS,
+# Xdmf3ReaderT and the legacy XDMFReader each give every output time, one vertex cell per particle
+# and every field equal to the HDF5 files, on 1 and 2 ranks. Skipped (exit 77) without pvpython.
+find_program(SPHDEM_PVPYTHON NAMES pvpython)
+function(sphdem_io_paraview name np)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  add_test(NAME ${name}_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${dir})
+  set_tests_properties(${name}_clean PROPERTIES FIXTURES_SETUP ${name}_clean)
+  add_test(NAME ${name}_run COMMAND ${SPHDEM_MPIEXEC} -n ${np} $<TARGET_FILE:sphdem>
+           -options_file ${CMAKE_CURRENT_SOURCE_DIR}/scenes/tiny_tank.opts -out_dir ${dir})
+  set_tests_properties(${name}_run PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS ${np} TIMEOUT 120
+                       FIXTURES_REQUIRED ${name}_clean FIXTURES_SETUP ${name})
+  add_test(NAME ${name}_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview.py ${dir}
+           --pvpython ${SPHDEM_PVPYTHON} --nranks ${np})
+  set_tests_properties(${name}_check PROPERTIES FIXTURES_REQUIRED ${name} TIMEOUT 300 SKIP_RETURN_CODE 77)
+endfunction()
+sphdem_io_paraview(io_paraview_np1 1)
+sphdem_io_paraview(io_paraview_np2 2)
