@@ -2,7 +2,8 @@
    the boundary particle is exact for a density linear in space, whatever the neighbours' masses and
    layout: a full kernel support, the half support of a wall (the water on one side of a plane
    through the node), and the quarter support of an edge; with too few neighbours for the first-order
-   system it falls back to the Shepard value, exact for a constant; with none it says so. */
+   system it falls back to the Shepard value carried along an assumed gradient, exact for a density
+   linear along that gradient (a hydrostatic one above a corner's tip); with none it says so. */
 #include <sphdem/ghostnode.h>
 #include <sphdem/kernel.h>
 #include "testutil.h"
@@ -12,10 +13,20 @@ static PetscReal Linear(const PetscReal x[3])
 {
   return 1000.0 + 30.0 * x[0] - 45.0 * x[1] + 120.0 * x[2];
 }
+static PetscReal Constant(const PetscReal x[3])
+{
+  return 1000.0;
+}
+/* rho linear along z only: a hydrostatic density */
+static PetscReal Vertical(const PetscReal x[3])
+{
+  return 1000.0 - 0.44 * x[2];
+}
 
 /* Neighbours on a jittered lattice of spacing dp around xg within the support, kept where keep(r)
    (r = x_j - x_g); returns the value at xb and its order. */
-static void Interpolate(const SphKernel *K, PetscReal dp, const PetscReal xg[3], const PetscReal xb[3], PetscBool (*keep)(const PetscReal r[3]), PetscBool constant, PetscReal *value, int *order, PetscInt *nn)
+static void Interpolate(const SphKernel *K, PetscReal dp, const PetscReal xg[3], const PetscReal xb[3], PetscBool (*keep)(const PetscReal r[3]), PetscReal (*field)(const PetscReal x[3]), const PetscReal G[3], PetscReal *value, int *order,
+                        PetscInt *nn)
 {
   SphGhostSums    S;
   const PetscReal e[3] = {xb[0] - xg[0], xb[1] - xg[1], xb[2] - xg[2]};
@@ -29,12 +40,12 @@ static void Interpolate(const SphKernel *K, PetscReal dp, const PetscReal xg[3],
         const PetscReal r[3] = {dp * (i + 0.3 * (TestUniform(k, 0) - 0.5)), dp * (j + 0.3 * (TestUniform(k, 1) - 0.5)), dp * (l + 0.3 * (TestUniform(k, 2) - 0.5))};
         const PetscReal rr = PetscSqrtReal(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), x[3] = {xg[0] + r[0], xg[1] + r[1], xg[2] + r[2]};
         if (rr >= K->support || !keep(r)) continue;
-        const PetscReal rho = constant ? 1000.0 : Linear(x), m = rho * dp * dp * dp * (0.8 + 0.4 * TestUniform(k, 3));
+        const PetscReal rho = field(x), m = rho * dp * dp * dp * (0.8 + 0.4 * TestUniform(k, 3));
         SphGhostSumsAdd(&S, r, SphKernelW(K, SPH_KERNEL_WENDLAND, rr), SphKernelF(K, SPH_KERNEL_WENDLAND, rr), m, rho);
         (*nn)++;
       }
   *value = -1;
-  SphGhostSumsSolve(&S, K->h, 1e-3, e, value, order);
+  SphGhostSumsSolve(&S, K->h, 1e-3, G, e, value, order);
 }
 
 static PetscBool All(const PetscReal r[3])
@@ -70,23 +81,34 @@ int main(int argc, char **argv)
       {"half support (a wall)", Half},
       {"quarter support (an edge)", Quarter},
   };
-  PetscReal v;
-  int       order;
-  PetscInt  nn;
+  const PetscReal G0[3] = {0, 0, 0}, Gz[3] = {0, 0, -0.44};
+  PetscReal       v;
+  int             order;
+  PetscInt        nn;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(SphKernelSetUp(&K, SPH_KERNEL_WENDLAND, 1.2 * PetscSqrtReal(3.0) * dp));
   for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); c++) {
     const PetscReal exact = Linear(xb);
-    Interpolate(&K, dp, xg, xb, cases[c].keep, PETSC_FALSE, &v, &order, &nn);
+    Interpolate(&K, dp, xg, xb, cases[c].keep, Linear, G0, &v, &order, &nn);
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %4" PetscInt_FMT " neighbours, order %d: rho_b %.12f, exact %.12f, error %.2e\n", cases[c].name, nn, order, (double)v, (double)exact, (double)PetscAbsReal(v - exact)));
     PetscCheck(order == 1 && PetscAbsReal(v - exact) <= 1e-10 * exact, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s: the first-order ghost-node value %.15g is not the linear field's %.15g (order %d)", cases[c].name, (double)v, (double)exact, order);
   }
-  Interpolate(&K, dp, xg, xb, Few, PETSC_TRUE, &v, &order, &nn);
+  Interpolate(&K, dp, xg, xb, Few, Constant, G0, &v, &order, &nn);
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %4" PetscInt_FMT " neighbours, order %d: rho_b %.12f\n", "a corner's tip (constant)", nn, order, (double)v));
   PetscCheck(nn > 0 && order == 0 && PetscAbsReal(v - 1000.0) <= 1e-10, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Too few neighbours (%" PetscInt_FMT "): expected the Shepard value 1000 (order 0), got %.15g (order %d)", nn, (double)v, order);
+  {
+    /* the same tip with a hydrostatic density: the neighbours' centre lies above x_b by 2.5 dp and more */
+    const PetscReal exact = Vertical(xb);
+    Interpolate(&K, dp, xg, xb, Few, Vertical, Gz, &v, &order, &nn);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %4" PetscInt_FMT " neighbours, order %d: rho_b %.12f, exact %.12f\n", "a corner's tip (hydrostatic)", nn, order, (double)v, (double)exact));
+    PetscCheck(order == 0 && PetscAbsReal(v - exact) <= 1e-10 * exact, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Too few neighbours, hydrostatic density: expected %.15g carried along the given gradient, got %.15g (order %d)", (double)exact, (double)v,
+               order);
+    Interpolate(&K, dp, xg, xb, Few, Vertical, G0, &v, &order, &nn);
+    PetscCheck(PetscAbsReal(v - exact) > 1e-7 * exact, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The check above cannot fail: the plain Shepard value %.15g already equals %.15g", (double)v, (double)exact);
+  }
   v = 123.0;
-  Interpolate(&K, dp, xg, xb, None, PETSC_TRUE, &v, &order, &nn);
+  Interpolate(&K, dp, xg, xb, None, Constant, G0, &v, &order, &nn);
   PetscCheck(order == -1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "No neighbour: expected order -1, got %d", order);
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ghost node: OK\n"));
   PetscCall(PetscFinalize());

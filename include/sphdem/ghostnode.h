@@ -8,7 +8,12 @@
      sum_j V_j dW_j/dx_g [1, (x_j - x_g)^T] (rho_g, grad rho_g) = sum_j m_j dW_j/dx_g
    (four equations in 3D), exact for a density linear in space whatever the neighbours' layout
    (tests/test_ghostnode.c). Where the 4 x 4 matrix is near singular (few neighbours, all on one
-   side), the Shepard value sum m_j W_j / sum V_j W_j (exact for a constant) is taken instead. */
+   side: a node above the free surface, the tip of a corner), the gradient cannot be read from the
+   water and a given one, G, is assumed instead: the Shepard value at the neighbours' kernel-weighted
+   centre x_c = sum V_j W_j x_j / sum V_j W_j, carried to x_b along G,
+     rho_b = sum m_j W_j / sum V_j W_j + G . (x_b - x_c),
+   exact for a density linear along G (with G the hydrostatic gradient rho0 g / c0^2, a node above
+   the water reads the pressure falling to the surface instead of the top layer's mean). */
 #include <petscsys.h>
 
 typedef struct {
@@ -34,9 +39,9 @@ static inline void SphGhostSumsAdd(SphGhostSums *s, const PetscReal r[3], PetscR
 }
 
 /* The value at x_b = x_g + e (e = x_b - x_g): first order if |det A| >= det_min (A's rows scaled to
-   be dimensionless by the smoothing length h), else Shepard; *order 1 or 0, or -1 (and *value
-   untouched) with no neighbour. */
-static inline void SphGhostSumsSolve(const SphGhostSums *s, PetscReal h, PetscReal det_min, const PetscReal e[3], PetscReal *value, int *order)
+   be dimensionless by the smoothing length h), else the Shepard value carried along the assumed
+   gradient G; *order 1 or 0, or -1 (and *value untouched) with no neighbour. */
+static inline void SphGhostSumsSolve(const SphGhostSums *s, PetscReal h, PetscReal det_min, const PetscReal G[3], const PetscReal e[3], PetscReal *value, int *order)
 {
   PetscReal M[4][5];
   PetscReal det = 1;
@@ -82,7 +87,10 @@ static inline void SphGhostSumsSolve(const SphGhostSums *s, PetscReal h, PetscRe
     *value = u[0] + (u[1] * e[0] + u[2] * e[1] + u[3] * e[2]) / h;
     *order = 1;
   } else {
-    *value = s->b[0] / s->A[0];
+    /* x_b - x_c = e - sum V_j W_j r_j / sum V_j W_j (r_j = x_j - x_g) */
+    PetscReal v = s->b[0] / s->A[0];
+    for (int d = 0; d < 3; d++) v += G[d] * (e[d] - s->A[1 + d] / s->A[0]);
+    *value = v;
     *order = 0;
   }
 }

@@ -3,7 +3,9 @@
    takes the density of the water at its ghost node x_g, its mirror image across the boundary's
    surface, read by a first-order consistent interpolation and carried back along the mirror line to
    the particle, rho_b = rho_g + (x_b - x_g) . grad rho_g (ghostnode.h); with too few water
-   neighbours for the first-order system, the Shepard value at x_g; with none, rho0 (a dry wall).
+   neighbours for the first-order system, the Shepard value carried along the hydrostatic gradient
+   rho0 g / c0^2 (a node above the free surface reads the pressure falling to zero there, not the
+   top layer's mean); with none, rho0 (a dry wall).
    The density is bounded below by rho0 (a wall never pulls the water). The particle keeps its own velocity (the wall's, a body's
    rigid motion).
 
@@ -48,7 +50,11 @@ static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairS
       (*npairs)++;
     }
   }
-  SphGhostSumsSolve(&S, fl->h, SPH_MDBC_DET_MIN, e, &rho, &order);
+  {
+    /* the hydrostatic gradient, assumed where the water does not give one */
+    const PetscReal k = fl->rho0 / (fl->c0 * fl->c0), G[3] = {k * fl->g[0], k * fl->g[1], k * fl->g[2]};
+    SphGhostSumsSolve(&S, fl->h, SPH_MDBC_DET_MIN, G, e, &rho, &order);
+  }
   return PetscMax(rho, fl->rho0);
 }
 
