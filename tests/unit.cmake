@@ -23,3 +23,8 @@ sphdem_c_test(grid_resetup test_migrate.c 1 -test_grid_resetup)
 # The mdbc rule's ghost-node interpolation: exact for a linear density on full, half and quarter
 # kernel supports; the Shepard fallback with too few neighbours; nothing with none.
 sphdem_c_test(ghost_node test_ghostnode.c 1)
+# Particle shifting against brute force; a lattice moving as a whole shifts only along its surface;
+# a jittered one settles; on 1, 2 and 3 ranks.
+sphdem_c_test(shifting_np1 test_shifting.c 1)
+sphdem_c_test(shifting_np2 test_shifting.c 2)
+sphdem_c_test(shifting_np3 test_shifting.c 3)

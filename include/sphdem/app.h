@@ -8,6 +8,7 @@
 #include <sphdem/halo.h>
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
+#include <sphdem/shifting.h>
 #include <sphdem/scene.h>
 #include <sphdem/io.h>
 #include <sphdem/ts.h>
@@ -23,6 +24,7 @@ typedef struct _n_SphSim {
   PetscMPIInt    rank, size;
   SphScene       scene;
   SphFluid       fluid;
+  SphShifting    shifting;
   SphParticles   ps;
   SphGrid        grid;
   SphPartition   part;

@@ -17,6 +17,7 @@ PETSC_EXTERN PetscLogEvent SPH_BodyRepulsion;    /* water kept out of bodies (bo
 PETSC_EXTERN PetscLogEvent SPH_WallRepulsion;    /* water kept out of the fixed walls (boundary.h) */
 PETSC_EXTERN PetscLogEvent SPH_BoundaryPressure; /* boundary pressure extrapolated from the water (boundary.h) */
 PETSC_EXTERN PetscLogEvent SPH_BoundaryXSPH;     /* the water's XSPH velocity in the dynamic boundary's continuity (boundary.h) */
+PETSC_EXTERN PetscLogEvent SPH_Shifting;         /* particle shifting displacements (shifting.h) */
 PETSC_EXTERN PetscLogEvent SPH_Integrate;        /* predictor and corrector updates, EOS, boundary rules */
 PETSC_EXTERN PetscLogEvent SPH_TimeStep;         /* adaptive time step and its reduction */
 PETSC_EXTERN PetscLogEvent SPH_Diagnostics;      /* energies, extrema, monitor line */

@@ -15,6 +15,7 @@
    The relaxed start (-ts_relax_time): before t = 0 the water settles for this much simulated time with
    its velocity damped over -ts_relax_damping and every body held still, then its velocities are
    zeroed and the clock starts. */
+#include <sphdem/shifting.h>
 #include <sphdem/ts.h>
 #include <sphdem/particles.h>
 #include <sphdem/grid.h>
@@ -46,6 +47,7 @@ typedef struct {
   SphPartition *part;
   SphHalo      *halo;
   SphFluid     *fluid;
+  SphShifting  *shifting;
   SphBoundary  *boundary;
   SphScene     *scene;
   SphBodies    *bodies;

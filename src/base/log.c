@@ -3,7 +3,7 @@
 PetscClassId  SPH_CLASSID;
 PetscLogEvent SPH_ContactLaw;
 PetscLogEvent SPH_Setup, SPH_Partition, SPH_Migrate, SPH_Sort, SPH_HaloBuild, SPH_HaloUpdate, SPH_CellList, SPH_FluidPairs, SPH_FluidXSPH, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output, SPH_BoundaryPressure, SPH_BoundaryXSPH,
-    SPH_BodyRepulsion, SPH_WallRepulsion, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
+    SPH_BodyRepulsion, SPH_WallRepulsion, SPH_Shifting, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
 
 PetscErrorCode SphLogRegister(void)
 {
@@ -26,6 +26,7 @@ PetscErrorCode SphLogRegister(void)
   PetscCall(PetscLogEventRegister("SphBoundaryXSPH", SPH_CLASSID, &SPH_BoundaryXSPH));
   PetscCall(PetscLogEventRegister("SphBodyRepulsion", SPH_CLASSID, &SPH_BodyRepulsion));
   PetscCall(PetscLogEventRegister("SphWallRepulsion", SPH_CLASSID, &SPH_WallRepulsion));
+  PetscCall(PetscLogEventRegister("SphShifting", SPH_CLASSID, &SPH_Shifting));
   PetscCall(PetscLogEventRegister("SphIntegrate", SPH_CLASSID, &SPH_Integrate));
   PetscCall(PetscLogEventRegister("SphTimeStep", SPH_CLASSID, &SPH_TimeStep));
   PetscCall(PetscLogEventRegister("SphDiagnostics", SPH_CLASSID, &SPH_Diagnostics));

@@ -69,6 +69,9 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
       {"-sph_delta", water, "water (-fluid_boxes)"},
       {"-sph_c0", water, "water (-fluid_boxes)"},
       {"-sph_pressure_min", water, "water (-fluid_boxes)"},
+      {"-sph_shifting", water, "water (-fluid_boxes)"},
+      {"-sph_shifting_coef", (PetscBool)(water && sim->shifting.on), "water and -sph_shifting"},
+      {"-sph_shifting_surface", (PetscBool)(water && sim->shifting.on), "water and -sph_shifting"},
       {"-ts_relax_time", water, "water (-fluid_boxes)"},
       {"-ts_relax_damping", (PetscBool)(water && sim->stepper.relax_time > 0), "water and -ts_relax_time > 0"},
       {"-sph_boundary_tension", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
@@ -314,6 +317,7 @@ static PetscErrorCode WireTimeLoop(SphSim *sim)
   st->part      = &sim->part;
   st->halo      = &sim->halo;
   st->fluid     = &sim->fluid;
+  st->shifting  = &sim->shifting;
   st->boundary  = &sim->boundary;
   st->scene     = &sim->scene;
   st->bodies    = &sim->bodies;
@@ -345,6 +349,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphSceneSetFromOptions(&sim->scene, sim->comm));
   PetscCall(SphFluidSetFromOptions(&sim->fluid, sim->comm));
   PetscCall(SphGridSetFromOptions(&sim->grid, sim->comm));
+  PetscCall(SphShiftingSetFromOptions(&sim->shifting, sim->comm));
   PetscCall(SphPartitionSetFromOptions(&sim->part, sim->comm));
   PetscCall(SphIOCreate(sim->comm, &sim->io));
   PetscCall(SphIOSetFromOptions(sim->io));
@@ -368,6 +373,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   sim->fluid.speed_bound = sim->stepper.guard_speed; /* the guard bounds the speeds the fixed-point XSPH must hold */
   PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));
   {
+  PetscCall(SphShiftingSetUp(&sim->shifting, &sim->fluid));
     /* the bodies' boundary layers are as many as the walls' (SphSceneSetDomain's rule) */
     const PetscInt layers = sim->scene.layers ? sim->scene.layers : PetscMax(1, (PetscInt)PetscCeilReal(sim->fluid.kernel.support / sim->scene.dp - 0.5 - 1e-9));
     PetscCall(SphBodiesSetUp(&sim->bodies, &sim->fluid, sim->scene.dp, layers, sim->has_fluid, sim->scene.g, sim->comm));
@@ -421,6 +427,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   if (sim->has_fluid) {
     PetscCall(SphFluidView(&sim->fluid, v));
     PetscCall(SphBoundaryView(&sim->boundary, v));
+    PetscCall(SphShiftingView(&sim->shifting, v));
   } else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
   PetscCall(SphBodiesView(&sim->bodies, v));
   PetscCall(ViewEffects(sim, v));
@@ -492,6 +499,7 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphHaloDestroy(&sim->halo));
   PetscCall(SphDomainDestroy(&sim->dom));
   PetscCall(SphGridDestroy(&sim->grid));
+  PetscCall(SphShiftingDestroy(&sim->shifting));
   PetscCall(SphFluidDestroy(&sim->fluid));
   PetscCall(SphStepperDestroy(&sim->stepper));
   PetscCall(SphBodyIODestroy(&sim->bodyio));

@@ -161,6 +161,7 @@ static PetscErrorCode Corrector(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
   const PetscReal  rlo = fl->rho0 * (1 - st->guard_density), rhi = fl->rho0 * (1 + st->guard_density);
   const PetscReal  v2max = PetscSqr(st->guard_speed * fl->c0);
   const PetscReal  keep  = fl->wall_pmin0 ? PetscExpReal(-dt / st->boundary->relax_time) : 1; /* relaxed walls' share of their departure kept per step */
+  const PetscReal *shift = st->shifting->active && !st->relaxing ? st->shifting->dr : NULL;
   PetscReal        a2max = 0;
   PetscInt         bad   = 0;
 
@@ -184,6 +185,7 @@ static PetscErrorCode Corrector(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
         const PetscReal ad = a[k] + g[d];
         f->v[k]            = (f->v[k] - (PetscReal)st->dv[k]) + dt * ad;
         f->x[k] += h * (f->v[k] + xu * xs[k]);
+        if (shift) f->x[k] += shift[k];
         a2 += ad * ad;
       }
       a2max = PetscMax(a2max, a2);
@@ -370,6 +372,11 @@ PetscErrorCode SphStepperAdvance(SphStepper *st, SphTS *ts, PetscReal dt)
   st->pairs += st->fluid->npairs; /* the two sweeps of a step have nearly the same pairs */
   PetscCall(SphParticlesRestoreFields(st->ps, f));
   PetscFunctionReturn(0);
+  if (st->has_fluid && st->shifting->active && !st->relaxing) {
+    /* from the midpoint state, whose ghosts Rates has just refreshed */
+    const SphPairSet set[2] = {OwnedSet(f), {st->halo->ng, st->halo->x, st->halo->v, st->halo->rho, st->halo->m, st->halo->kind}};
+    PetscCall(SphShiftingCompute(st->shifting, st->grid, set, f, dt));
+  }
 }
 
 PetscErrorCode SphStepperPostStep(SphStepper *st, SphTS *ts)
