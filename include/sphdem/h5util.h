@@ -25,6 +25,12 @@ typedef struct {
 /* Create dataset `name` of nglobal rows and ncol columns (ncol = 1: rank 1) and write this rank's
    rows [off, off + n) collectively; a rank with no rows takes part with an empty selection. */
 PETSC_EXTERN PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname);
+/* The same into group or file loc, with the particle output's storage: deflate > 0 (1-9) makes it
+   chunked (SPH_H5_CHUNK_ROWS rows) with the shuffle and deflate filters, which parallel HDF5 applies
+   only in collective writes (dxpl must be collective; HDF5 >= 1.10.2); units (if not NULL) becomes
+   its string attribute "units". */
+#define SPH_H5_CHUNK_ROWS 65536
+PETSC_EXTERN PetscErrorCode SphH5WriteDatasetFiltered(hid_t loc, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, int deflate, const char *units, const char *fname);
 /* Read rows [off, off + n) of dataset `name` (ncol columns) collectively; *nglobal (if not NULL)
    gets its row count, checked against ncol. */
 PETSC_EXTERN PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *name, hid_t mtype, hsize_t ncol, hsize_t off, hsize_t n, void *buf, const char *fname);
@@ -32,7 +38,8 @@ PETSC_EXTERN PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *
 PETSC_EXTERN PetscErrorCode SphH5DatasetRows(hid_t fid, const char *name, hsize_t ncol, hsize_t *nrows, const char *fname);
 /* Root-group scalar attribute; every rank writes the same value (HDF5 metadata is collective). */
 PETSC_EXTERN PetscErrorCode SphH5WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid_t mtype, const void *val, const char *fname);
-/* Root-group string attribute (the sphdem version in every file: SPHDEM_VERSION, sphdem/version.h). */
+/* String attribute of the root group fid or of a dataset (the sphdem version in every file:
+   SPHDEM_VERSION, sphdem/version.h; a dataset's units). */
 PETSC_EXTERN PetscErrorCode SphH5WriteStringAttribute(hid_t fid, const char *name, const char *val, const char *fname);
 PETSC_EXTERN PetscErrorCode SphH5ReadAttribute(hid_t fid, const char *name, hid_t mtype, void *val, const char *fname);
 #endif

@@ -21,9 +21,16 @@ static PetscErrorCode SelectRows(hid_t fspace, hid_t mspace, const hsize_t start
    rows [off, off+n). A rank with no rows selects nothing but still takes part in the collective. */
 PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, const char *fname)
 {
+  PetscFunctionBeginUser;
+  PetscCall(SphH5WriteDatasetFiltered(fid, dxpl, name, ftype, mtype, ncol, nglobal, off, n, buf, 0, NULL, fname));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphH5WriteDatasetFiltered(hid_t loc, hid_t dxpl, const char *name, hid_t ftype, hid_t mtype, hsize_t ncol, hsize_t nglobal, hsize_t off, hsize_t n, const void *buf, int deflate, const char *units, const char *fname)
+{
   const int rnk      = ncol > 1 ? 2 : 1;
   hsize_t   fdims[2] = {nglobal, ncol}, mdims[2] = {n, ncol}, start[2] = {off, 0};
-  hid_t     fspace, mspace, dset;
+  hid_t     fspace, mspace, dset, dcpl = H5P_DEFAULT;
   double    dummy = 0;
   void     *b     = (void *)buf;
 
@@ -31,10 +38,22 @@ PetscErrorCode SphH5WriteDataset(hid_t fid, hid_t dxpl, const char *name, hid_t 
   SphH5Call(fspace = H5Screate_simple(rnk, fdims, NULL), fname);
   SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
   PetscCall(SelectRows(fspace, mspace, start, mdims, &b, &dummy, fname));
-  SphH5Call(dset = H5Dcreate2(fid, name, ftype, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), fname);
+  /* filters need chunks, and a chunk no larger than the (fixed-size) dataset; an empty dataset
+     stays contiguous */
+  if (deflate > 0 && nglobal > 0) {
+    const hsize_t chunk[2] = {PetscMin(nglobal, (hsize_t)SPH_H5_CHUNK_ROWS), ncol};
+    SphH5Call(dcpl = H5Pcreate(H5P_DATASET_CREATE), fname);
+    SphH5Call(H5Pset_chunk(dcpl, rnk, chunk), fname);
+    SphH5Call(H5Pset_shuffle(dcpl), fname);
+    SphH5Call(H5Pset_deflate(dcpl, (unsigned)deflate), fname);
+    SphH5Call(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), fname); /* every row is written */
+  }
+  SphH5Call(dset = H5Dcreate2(loc, name, ftype, fspace, H5P_DEFAULT, dcpl, H5P_DEFAULT), fname);
+  if (dcpl != H5P_DEFAULT) SphH5Call(H5Pclose(dcpl), fname);
   /* an empty dataset has no storage address and a collective write to it fails; every rank knows
      nglobal, so all skip together */
   if (nglobal > 0) SphH5Call(H5Dwrite(dset, mtype, mspace, fspace, dxpl, b), fname);
+  if (units) PetscCall(SphH5WriteStringAttribute(dset, "units", units, fname));
   SphH5Call(H5Dclose(dset), fname);
   SphH5Call(H5Sclose(mspace), fname);
   SphH5Call(H5Sclose(fspace), fname);
@@ -55,7 +74,8 @@ PetscErrorCode SphH5WriteAttribute(hid_t fid, const char *name, hid_t ftype, hid
   PetscFunctionReturn(0);
 }
 
-/* Root-group string attribute (fixed length, NUL-terminated); the same on every rank. */
+/* String attribute (fixed length, NUL-terminated) of a file's root group or of a dataset; the same
+   on every rank. */
 PetscErrorCode SphH5WriteStringAttribute(hid_t fid, const char *name, const char *val, const char *fname)
 {
   hid_t space, attr, type;
