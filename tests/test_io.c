@@ -2,11 +2,21 @@
    are a known function of the global id (see tests/check_io.py, which reads them back).
    Rank r owns 10 r + 3 particles, except rank 1 owns none when there are 3 or more ranks. The second
    output reverses the global id order and omits the rank array (the writer must use the MPI rank).
-   -test_empty gives every rank zero particles. */
+   -test_empty gives every rank zero particles. Kinds: id mod 3 (the fixed ones, kind 1, are no
+   range of ids: they stay in the particle files), or with -test_walls the ids of the middle third
+   fixed (written apart, walls.h5), the first third water, the last a body's (kind 2). */
 #include <sphdem/io.h>
 #include <sphdem/log.h>
 
 static PetscBool empty = PETSC_FALSE; /* -test_empty: no particles anywhere */
+static PetscBool walls = PETSC_FALSE; /* -test_walls: kinds by thirds of the ids */
+
+/* check_io.py's Kind() */
+static PetscInt Kind(PetscInt64 id, PetscInt64 nglob)
+{
+  if (!walls) return (PetscInt)(id % 3);
+  return 3 * id < nglob ? 0 : 3 * id < 2 * nglob ? 1 : 2;
+}
 
 static PetscInt LocalCount(PetscMPIInt rank, PetscMPIInt size)
 {
@@ -30,7 +40,7 @@ static void Fill(SphFields *f, PetscInt64 off, PetscInt64 nglob, PetscBool rever
     f->v[3 * i + 2] = 0.25 * d;
     f->rho[i]       = 1000 + d;
     f->m[i]         = 1e-3 * (1 + d);
-    f->kind[i]      = (PetscInt)(id % 3);
+    f->kind[i]      = Kind(id, nglob);
     f->rank[i]      = rank;
   }
 }
@@ -57,14 +67,20 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-out_interval", &interval, NULL));
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-out_none", &none, NULL));
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-test_empty", &empty, NULL));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-test_walls", &walls, NULL));
 
   PetscCall(PetscMemzero(&f, sizeof(f)));
-  /* the equation of state the writer takes the pressure from (check_io.py: B = 1e5 Pa, rho0 = 1000, gamma = 7) */
+  /* the equation of state the writer takes the pressure from (check_io.py: B = 1e5 Pa, rho0 = 1000,
+     gamma = 7), and the constants of the run's attributes (check_io.py RUN) */
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
   fl.active = PETSC_TRUE;
   fl.rho0   = 1000;
   fl.gamma  = 7;
   fl.B      = 1e5;
+  fl.dp     = 0.002;
+  fl.h      = 0.0025;
+  fl.c0     = 26.5;
+  fl.ktype  = SPH_KERNEL_CUBIC;
   f.n       = LocalCount(rank, size);
   for (PetscMPIInt r = 0; r < size; r++) {
     if (r < rank) off += LocalCount(r, size);
@@ -81,7 +97,7 @@ int main(int argc, char **argv)
 
   PetscCall(SphIOCreate(PETSC_COMM_WORLD, &io));
   PetscCall(SphIOSetFromOptions(io));
-  PetscCall(SphIOSetUp(io));
+  PetscCall(SphIOSetUp(io, &fl, NULL));
   PetscCall(SphIOView(io, PETSC_VIEWER_STDOUT_WORLD));
   PetscCall(SphIOGetDirectory(io, &dir));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Writing to %s, %" PetscInt64_FMT " particles on %d ranks\n", dir, nglob, size));

@@ -435,13 +435,11 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphTSView(&sim->ts, v));
   PetscCall(SphStepperView(&sim->stepper, v));
   PetscCall(SphIOView(sim->io, v));
-  PetscCall(SphIOSetUp(sim->io));
+  PetscCall(SphIOSetUp(sim->io, &sim->fluid, &sim->boundary));
   {
-    const char *dir;
-    PetscBool   none;
-    PetscCall(SphIOGetDirectory(sim->io, &dir));
+    PetscBool none;
     PetscCall(SphIOIsOff(sim->io, &none));
-    PetscCall(SphBodyIOSetUp(&sim->bodyio, sim->comm, dir, sim->bodies.out_interval, (PetscBool)(sim->bodies.n > 0 && !none)));
+    PetscCall(SphBodyIOSetUp(&sim->bodyio, sim->comm, sim->io, sim->bodies.out_interval, (PetscBool)(sim->bodies.n > 0 && !none)));
     PetscCall(SphCheckpointLoadPart(&sim->ckpt, "body_output"));
     PetscCall(SphCheckpointClose(&sim->ckpt));
     PetscCheck(!none || (sim->ts.ckpt_interval == 0 && sim->ts.max_walltime == 0), sim->comm, PETSC_ERR_ARG_INCOMP, "-ts_checkpoint_interval and -ts_max_walltime write D/checkpoint.h5: remove -out_none");

@@ -1,5 +1,4 @@
 #include <sphdem/bodyio.h>
-#include <sphdem/version.h>
 #include <sphdem/log.h>
 #include <hdf5.h>
 #include <errno.h>
@@ -7,10 +6,12 @@
 #include <string.h>
 
 static const char *const sph_body_columns = "t,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,fx,fy,fz,mx,my,mz,cfx,cfy,cfz";
+static const char *const sph_body_units   = "s,1,m,m,m,1,1,1,1,m/s,m/s,m/s,rad/s,rad/s,rad/s,N,N,N,N m,N m,N m,N,N,N"; /* per column */
 
-PetscErrorCode SphBodyIOSetUp(SphBodyIO *io, MPI_Comm comm, const char dir[], PetscReal interval, PetscBool active)
+PetscErrorCode SphBodyIOSetUp(SphBodyIO *io, MPI_Comm comm, SphIO out, PetscReal interval, PetscBool active)
 {
-  int err = 0;
+  int         err = 0;
+  const char *dir;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(io, sizeof(*io)));
@@ -18,8 +19,10 @@ PetscErrorCode SphBodyIOSetUp(SphBodyIO *io, MPI_Comm comm, const char dir[], Pe
   io->active   = active;
   io->interval = interval;
   io->next     = 0;
+  io->out      = out;
   PetscCallMPI(MPI_Comm_rank(comm, &io->rank));
   if (!active) PetscFunctionReturn(0);
+  PetscCall(SphIOGetDirectory(out, &dir));
   PetscCall(PetscStrncpy(io->dir, dir, sizeof(io->dir)));
   if (io->rank == 0) {
     char  path[PETSC_MAX_PATH_LEN];
@@ -123,10 +126,11 @@ static int WriteH5(SphBodyIO *io)
   attr = H5Acreate2(dset, "columns", atype, aspace, H5P_DEFAULT, H5P_DEFAULT);
   if (attr < 0 || H5Awrite(attr, atype, sph_body_columns) < 0) bad = 1;
   H5Aclose(attr);
-  H5Tset_size(atype, strlen(SPHDEM_VERSION) + 1);
-  attr = H5Acreate2(fid, "sphdem_version", atype, aspace, H5P_DEFAULT, H5P_DEFAULT);
-  if (attr < 0 || H5Awrite(attr, atype, SPHDEM_VERSION) < 0) bad = 1;
+  H5Tset_size(atype, strlen(sph_body_units) + 1);
+  attr = H5Acreate2(dset, "units", atype, aspace, H5P_DEFAULT, H5P_DEFAULT);
+  if (attr < 0 || H5Awrite(attr, atype, sph_body_units) < 0) bad = 1;
   H5Aclose(attr);
+  if (SphIOWriteRunAttributes(io->out, fid) != 0) bad = 1; /* sphdem_version among them */
   H5Tclose(atype);
   H5Sclose(aspace);
   H5Dclose(dset);

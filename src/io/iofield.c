@@ -28,10 +28,12 @@ PetscErrorCode SphIOFieldRegister(const char name[], const SphIOFieldOps *ops)
 {
   PetscFunctionBeginUser;
   PetscCall(SphIOFieldRegisterAll());
-  PetscCheck(ops && ops->Get && (ops->ncol == 1 || ops->ncol == 3) && ops->type >= SPH_IO_F64 && ops->type <= SPH_IO_I64, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-             "Output field \"%s\": Get is required, with 1 or 3 values per particle of type float64, int32 or int64", name ? name : "(null)");
-  /* the particle files' own datasets (io.c): the geometry and the XDMF topology's connectivity */
-  PetscCheck(!name || (strcmp(name, "position") && strcmp(name, "connectivity")), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Output field \"%s\": the name is taken by the particle files' own dataset", name);
+  PetscCheck(ops && ops->Get && (ops->ncol == 1 || ops->ncol == 3) && ops->type >= SPH_IO_REAL && ops->type <= SPH_IO_I64, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+             "Output field \"%s\": Get is required, with 1 or 3 values per particle of type real, int32 or int64", name ? name : "(null)");
+  PetscCheck(ops->units && ops->units[0], PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Output field \"%s\": units are required (SI, \"1\" if dimensionless): every dataset carries them", name ? name : "(null)");
+  /* the particle files' own datasets and group (io.c): the geometry, the XDMF topology's
+     connectivity, the walls' changing fields */
+  PetscCheck(!name || (strcmp(name, "position") && strcmp(name, "connectivity") && strcmp(name, "walls")), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Output field \"%s\": the name is taken by the particle files' own dataset", name);
   PetscCall(SphRegistryAdd(&Fields, name, ops, NULL));
   for (PetscInt k = 0; k < Fields.n; k++) List[k] = (const SphIOFieldOps *)Fields.entry[k];
   PetscFunctionReturn(0);

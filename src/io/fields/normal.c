@@ -43,5 +43,6 @@ static void GetDistance(const SphFields *f, const SphIOFieldContext *ctx, void *
   *data = s;
 }
 
-const SphIOFieldOps SphIOFieldOps_normal           = {.ncol = 3, .type = SPH_IO_F64, .Present = HasBoundary, .Get = GetNormal};
-const SphIOFieldOps SphIOFieldOps_surface_distance = {.ncol = 1, .type = SPH_IO_F64, .Present = HasBoundary, .Get = GetDistance};
+/* the walls' geometry does not change: written once for them */
+const SphIOFieldOps SphIOFieldOps_normal           = {.ncol = 3, .type = SPH_IO_REAL, .units = "1", .fixed_constant = PETSC_TRUE, .Present = HasBoundary, .Get = GetNormal};
+const SphIOFieldOps SphIOFieldOps_surface_distance = {.ncol = 1, .type = SPH_IO_REAL, .units = "m", .fixed_constant = PETSC_TRUE, .Present = HasBoundary, .Get = GetDistance};

@@ -1,6 +1,6 @@
 /* The particle files' standard fields (iofield.h). Integers are written as int32 copies, so that
    the file layout does not depend on PetscInt's width and HDF5 stays collective (a type conversion
-   would make it fall back to independent I/O). */
+   would make it fall back to independent I/O; io.c converts the reals itself for the same reason). */
 #include <sphdem/iofield.h>
 
 static void GetVelocity(const SphFields *f, const SphIOFieldContext *ctx, void *buf, const void **data)
@@ -66,11 +66,13 @@ static void GetBody(const SphFields *f, const SphIOFieldContext *ctx, void *buf,
   *data = b;
 }
 
-const SphIOFieldOps SphIOFieldOps_velocity = {.ncol = 3, .type = SPH_IO_F64, .Get = GetVelocity};
-const SphIOFieldOps SphIOFieldOps_density  = {.ncol = 1, .type = SPH_IO_F64, .Get = GetDensity};
-const SphIOFieldOps SphIOFieldOps_pressure = {.ncol = 1, .type = SPH_IO_F64, .Get = GetPressure};
-const SphIOFieldOps SphIOFieldOps_mass     = {.ncol = 1, .type = SPH_IO_F64, .Get = GetMass};
-const SphIOFieldOps SphIOFieldOps_kind     = {.ncol = 1, .type = SPH_IO_I32, .Get = GetKind};
-const SphIOFieldOps SphIOFieldOps_rank     = {.ncol = 1, .type = SPH_IO_I32, .Get = GetRank};
-const SphIOFieldOps SphIOFieldOps_id       = {.ncol = 1, .type = SPH_IO_I64, .Get = GetId};
-const SphIOFieldOps SphIOFieldOps_body     = {.ncol = 1, .type = SPH_IO_I32, .Present = HasBody, .Get = GetBody};
+/* A fixed boundary particle keeps its place, zero velocity, mass, kind, id and body; its density
+   and pressure follow its boundary rule every step, and its rank the decomposition. */
+const SphIOFieldOps SphIOFieldOps_velocity = {.ncol = 3, .type = SPH_IO_REAL, .units = "m/s", .fixed_constant = PETSC_TRUE, .Get = GetVelocity};
+const SphIOFieldOps SphIOFieldOps_density  = {.ncol = 1, .type = SPH_IO_REAL, .units = "kg/m^3", .Get = GetDensity};
+const SphIOFieldOps SphIOFieldOps_pressure = {.ncol = 1, .type = SPH_IO_REAL, .units = "Pa", .Get = GetPressure};
+const SphIOFieldOps SphIOFieldOps_mass     = {.ncol = 1, .type = SPH_IO_REAL, .units = "kg", .fixed_constant = PETSC_TRUE, .Get = GetMass};
+const SphIOFieldOps SphIOFieldOps_kind     = {.ncol = 1, .type = SPH_IO_I32, .units = "1", .fixed_constant = PETSC_TRUE, .Get = GetKind};
+const SphIOFieldOps SphIOFieldOps_rank     = {.ncol = 1, .type = SPH_IO_I32, .units = "1", .Get = GetRank};
+const SphIOFieldOps SphIOFieldOps_id       = {.ncol = 1, .type = SPH_IO_I64, .units = "1", .fixed_constant = PETSC_TRUE, .Get = GetId};
+const SphIOFieldOps SphIOFieldOps_body     = {.ncol = 1, .type = SPH_IO_I32, .units = "1", .fixed_constant = PETSC_TRUE, .Present = HasBody, .Get = GetBody};
