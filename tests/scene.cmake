@@ -127,17 +127,32 @@ set_tests_properties(scene_hydrostatic_walls_relaxed_check PROPERTIES FIXTURES_R
 # ---------------------------------------------------------------------------------------------------
 # output_readback: tiny tank on 2 ranks, 6 outputs (0, 0.002, ..., 0.008 and the forced one at
 # 0.009 s); its log is kept in run.log for the scene counts. The expected counts are the lattice's,
-# counted by hand in tests/scenes/tiny_tank.opts: 52 fluid, 404 wall, 8 obstacle.
+# counted by hand in tests/scenes/tiny_tank.opts: 52 fluid, 404 wall, 8 obstacle. The same with
+# float64 files (output_double) and compressed (output_compress: equal to output_readback's data,
+# and smaller).
+# sphdem_output_case(case [sphdem options]): scene_<case>_run writes build/tests/scene_<case>/run
+# and its run.log; scene_<case>_check is check_output.py with the CHECK flags.
+function(sphdem_output_case case)
+  cmake_parse_arguments(PARSE_ARGV 1 oc "" "" "RUN;CHECK;REQUIRES")
+  set(dir ${SPHDEM_SCENE_OUT}/scene_${case}/run)
+  sphdem_scene_clean(${case})
+  string(JOIN " " opts ${oc_RUN})
+  add_test(NAME scene_${case}_run COMMAND sh -c
+           "mkdir -p '${dir}' && ${SPHDEM_MPIEXEC_STR} -n 2 '$<TARGET_FILE:sphdem>' -options_file '${SPHDEM_SCENES}/tiny_tank.opts' -out_dir '${dir}' ${opts} > '${dir}/run.log' 2>&1; rc=$?; cat '${dir}/run.log'; exit $rc")
+  set_tests_properties(scene_${case}_run PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120
+                       FIXTURES_REQUIRED scene_${case}_clean FIXTURES_SETUP scene_${case})
+  add_test(NAME scene_${case}_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_output.py
+           ${dir} ${dir}/run.log --nranks 2 --dt 2.5e-4 --interval 0.002 --max-time 0.009 --monitor 4
+           --fluid 52 --wall 404 --obstacle 8 --dp 0.01 --rho0 1000 --options-file ${SPHDEM_SCENES}/tiny_tank.opts ${oc_CHECK})
+  set_tests_properties(scene_${case}_check PROPERTIES FIXTURES_REQUIRED "scene_${case}" TIMEOUT 60)
+  if(oc_REQUIRES)
+    set_tests_properties(scene_${case}_check PROPERTIES FIXTURES_REQUIRED "scene_${case};${oc_REQUIRES}")
+  endif()
+endfunction()
 set(ro_dir ${SPHDEM_SCENE_OUT}/scene_output_readback/run)
-sphdem_scene_clean(output_readback)
-add_test(NAME scene_output_readback_run COMMAND sh -c
-         "mkdir -p '${ro_dir}' && ${SPHDEM_MPIEXEC_STR} -n 2 '$<TARGET_FILE:sphdem>' -options_file '${SPHDEM_SCENES}/tiny_tank.opts' -out_dir '${ro_dir}' > '${ro_dir}/run.log' 2>&1; rc=$?; cat '${ro_dir}/run.log'; exit $rc")
-set_tests_properties(scene_output_readback_run PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120
-                     FIXTURES_REQUIRED scene_output_readback_clean FIXTURES_SETUP scene_output_readback)
-add_test(NAME scene_output_readback_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_output.py
-         ${ro_dir} ${ro_dir}/run.log --nranks 2 --dt 2.5e-4 --interval 0.002 --max-time 0.009 --monitor 4
-         --fluid 52 --wall 404 --obstacle 8 --dp 0.01 --rho0 1000)
-set_tests_properties(scene_output_readback_check PROPERTIES FIXTURES_REQUIRED scene_output_readback TIMEOUT 60)
+sphdem_output_case(output_readback)
+sphdem_output_case(output_double RUN -out_precision double CHECK --double)
+sphdem_output_case(output_compress RUN -out_compress 6 CHECK --compress 6 --compare ${ro_dir} REQUIRES scene_output_readback)
 
 # ---------------------------------------------------------------------------------------------------
 # bad options, each on 2 ranks over the tiny tank: check_fails.py requires a non-zero exit within 50 s
