@@ -2,9 +2,11 @@
 
 Opens XMF with each named ParaView reader (Xdmf3ReaderS, Xdmf3ReaderT, XDMFReader) and saves what
 the reader gives at each of its time steps into OUT.npz, for check_paraview.py to compare with the
-HDF5 files (pvpython need not have h5py): the time values, and per step the points, the cell types,
-the cells' connectivity and offsets, every point array, and the cells a Threshold of the point
-field kind to 0 (the water) keeps. A reader that raises is recorded as "<reader>:error"."""
+HDF5 files (pvpython need not have h5py): the time values, and per step and per grid (the leaves of
+the multiblock or multipiece data set a step's spatial collection gives, in order) the points, the
+cell types, the cells' connectivity and offsets, every point array; and the cells a Threshold of
+the point field kind to 0 (the water) keeps over all grids. A reader that raises is recorded as
+"<reader>:error"."""
 import sys
 import traceback
 
@@ -19,17 +21,22 @@ def arr(a):
     return vtk_to_numpy(a).copy()
 
 
-def dataset(proxy):
-    """The one unstructured grid a reader or filter gives (a multiblock's only leaf, if it nests)."""
-    d = sm.Fetch(proxy)
-    while d is not None and d.IsA("vtkMultiBlockDataSet"):
-        leaves = [d.GetBlock(i) for i in range(d.GetNumberOfBlocks()) if d.GetBlock(i) is not None]
-        if len(leaves) != 1:
-            raise RuntimeError(f"{len(leaves)} blocks, expected one grid")
-        d = leaves[0]
+def leaves(d):
+    """The data sets of d in order: d itself, or the leaves of a multiblock or multipiece tree."""
     if d is None:
+        return []
+    if d.IsA("vtkMultiPieceDataSet"):
+        return [x for i in range(d.GetNumberOfPieces()) for x in leaves(d.GetPiece(i))]
+    if d.IsA("vtkMultiBlockDataSet"):
+        return [x for i in range(d.GetNumberOfBlocks()) for x in leaves(d.GetBlock(i))]
+    return [d]
+
+
+def datasets(proxy):
+    out = leaves(sm.Fetch(proxy))
+    if not out:
         raise RuntimeError("no data")
-    return d
+    return out
 
 
 def dump(reader, xmf, out):
@@ -43,21 +50,23 @@ def dump(reader, xmf, out):
     th = simple.Threshold(Input=r, Scalars=["POINTS", "kind"], LowerThreshold=0, UpperThreshold=0)
     for k, t in enumerate(times):
         r.UpdatePipeline(t)
-        d = dataset(r)
-        p = f"{reader}:{k}:"
-        out[p + "class"] = np.array(d.GetClassName())
-        out[p + "points"] = arr(d.GetPoints().GetData()) if d.GetPoints() else np.zeros((0, 3))
-        out[p + "ncells"] = np.array(d.GetNumberOfCells())
-        out[p + "cell_types"] = arr(d.GetCellTypesArray()) if d.GetNumberOfCells() else np.zeros(0, np.uint8)
-        out[p + "cell_connectivity"] = arr(d.GetCells().GetConnectivityArray())
-        out[p + "cell_offsets"] = arr(d.GetCells().GetOffsetsArray())
-        pd = d.GetPointData()
-        names = [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())]
-        out[p + "arrays"] = np.array(names)
-        for name in names:
-            out[p + "array:" + name] = arr(pd.GetArray(name))
+        grids = datasets(r)
+        out[f"{reader}:{k}:ngrids"] = np.array(len(grids))
+        for b, d in enumerate(grids):
+            p = f"{reader}:{k}:{b}:"
+            out[p + "class"] = np.array(d.GetClassName())
+            out[p + "points"] = arr(d.GetPoints().GetData()) if d.GetPoints() else np.zeros((0, 3))
+            out[p + "ncells"] = np.array(d.GetNumberOfCells())
+            out[p + "cell_types"] = arr(d.GetCellTypesArray()) if d.GetNumberOfCells() else np.zeros(0, np.uint8)
+            out[p + "cell_connectivity"] = arr(d.GetCells().GetConnectivityArray())
+            out[p + "cell_offsets"] = arr(d.GetCells().GetOffsetsArray())
+            pd = d.GetPointData()
+            names = [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())]
+            out[p + "arrays"] = np.array(names)
+            for name in names:
+                out[p + "array:" + name] = arr(pd.GetArray(name))
         th.UpdatePipeline(t)
-        out[p + "threshold_water_cells"] = np.array(dataset(th).GetNumberOfCells())
+        out[f"{reader}:{k}:threshold_water_cells"] = np.array(sum(x.GetNumberOfCells() for x in datasets(th)))
 
 
 def main():
