@@ -7,22 +7,22 @@ particle, first file against a later one, layer by layer, under a footprint and 
 
 Usage: wall_memory.py OUTDIR --dp DP --file N [--hfac 1.2] [--rho0 1000] [--layers 2]
                       [--tank 0,0,0.14,0.14] [--footprint x0,y0,x1,y1]
-Reads OUTDIR/particles_00000.h5 and OUTDIR/particles_NNNNN.h5 (kind 0 water, 1 walls); the
-Wendland kernel with h = hfac sqrt(3) dp, as sphdem's default. The floor's face is z = 0."""
+Reads OUTDIR/particles_00000.h5 and OUTDIR/particles_NNNNN.h5 with the walls of walls.h5 (kind 0
+water, 1 walls), in float64; the Wendland kernel with h = hfac sqrt(3) dp, as sphdem's default. The
+floor's face is z = 0."""
 import argparse
 import sys
 
-import h5py
 import numpy as np
 
-from water_packing import kernel_sums, wendland
+from water_packing import kernel_sums, sphio, wendland
 
 
 def load(path):
-    with h5py.File(path, "r") as f:
-        p = {k: f[k][()] for k in ("id", "kind", "position", "density", "pressure", "mass")}
+    p = sphio.read_step(path, ("id", "kind", "position", "density", "pressure", "mass"))
+    del p["time"]
     o = np.argsort(p["id"])
-    return {k: v[o] for k, v in p.items()}
+    return {k: (v.astype(np.float64) if v.dtype.kind == "f" else v)[o] for k, v in p.items()}
 
 
 def water_sums(p, sel, h):

@@ -7,13 +7,16 @@ alike while the water moves with the velocity that eq. 4 sees; XSPH (eq. 7) move
 so a summation density above the carried one is water packed tighter than its pressure knows.
 
 Usage: water_packing.py OUTDIR --dp DP --files N [N ...] [--hfac 1.2] [--below 0.02] [--sample 1500]
-Reads OUTDIR/particles_NNNNN.h5 (kind 0 water, 3 surface spheres); Wendland kernel with
-h = hfac sqrt(3) dp, as sphdem's default."""
+Reads OUTDIR/particles_NNNNN.h5 with the walls of walls.h5 (kind 0 water, 3 surface spheres), in
+float64; Wendland kernel with h = hfac sqrt(3) dp, as sphdem's default."""
 import argparse
+import os
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "common"))
+import sphio  # noqa: E402
 
 POISSON_MEDIAN = (3.0 * np.log(2.0) / (4.0 * np.pi)) ** (1.0 / 3.0)  # median nearest spacing of a random gas, in n^(-1/3)
 
@@ -49,8 +52,8 @@ def main():
     for n in a.files:
         path = f"{a.outdir}/particles_{n:05d}.h5"
         try:
-            with h5py.File(path, "r") as f:
-                kind, x, rho, m = f["kind"][()], f["position"][()], f["density"][()], f["mass"][()]
+            p = sphio.read_step(path, ("kind", "position", "density", "mass"))
+            kind, x, rho, m = p["kind"], p["position"].astype(np.float64), p["density"].astype(np.float64), p["mass"].astype(np.float64)
         except (OSError, KeyError) as e:
             sys.exit(f"water_packing.py: cannot read {path}: {e}")
         water = np.where(kind == 0)[0]

@@ -29,8 +29,10 @@ import os
 import sys
 import xml.etree.ElementTree as ET
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "common"))
+import sphio  # noqa: E402
 
 failures = []
 
@@ -51,18 +53,16 @@ def outputs(d):
     if not os.path.isfile(xmf):
         fail(f"{xmf} does not exist: did the run fail?")
     files = []
-    for g in ET.parse(xmf).getroot().iter("Grid"):
-        if g.get("GridType") == "Uniform":
-            files.append(os.path.join(d, next(g.iter("DataItem")).text.strip().split(":")[0]))
+    for g in ET.parse(xmf).getroot().findall("./Domain/Grid/Grid"):  # the steps; a step's first item is in its file
+        files.append(os.path.join(d, next(g.iter("DataItem")).text.strip().split(":")[0]))
     if len(files) < 2:
         fail(f"{xmf} lists {len(files)} output(s); need the first state and later ones")
     return files
 
 
 def read(path):
-    with h5py.File(path, "r") as f:
-        return {k: f[k][...] for k in ("position", "velocity", "pressure", "density", "mass", "kind", "id")} | \
-            {"time": float(f.attrs["time"])}
+    """Every particle of the output, the walls written apart included."""
+    return sphio.read_step(path, ("position", "velocity", "pressure", "density", "mass", "kind", "id"))
 
 
 def layer_means(s, edges):

@@ -6,9 +6,12 @@ of each (the last grid of its sphdem.xmf) is matched to REF_DIR's particle by pa
 and must have the same time, step, ids and kinds, and position, velocity, density and pressure equal
 to within R times the field's scale (the largest |value| of that field in REF_DIR's last output),
 which is round-off for a decomposition that does not change the arithmetic beyond summation order.
-The final diagnostics.csv rows must agree to the same relative tolerance. A multi-rank run must
-have fluid particles on at least two ranks (read from /rank), or the comparison would not test the
-halo between them. Prints the largest differences; exits 1 on the first failure."""
+The particles are all of them, the walls that the run wrote apart (walls.h5) included. Below
+1e-6 the files must hold float64 reals (runs with -out_precision double): float32's rounding
+alone is 6e-8 of a value. The final diagnostics.csv rows must agree to the same relative
+tolerance. A multi-rank run must have fluid particles on at least two ranks (read from /rank), or
+the comparison would not test the halo between them. Prints the largest differences; exits 1 on
+the first failure."""
 import argparse
 import csv
 import os
@@ -17,6 +20,9 @@ import xml.etree.ElementTree as ET
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "common"))
+import sphio  # noqa: E402
 
 FIELDS = ("position", "velocity", "density", "pressure")
 
@@ -27,7 +33,8 @@ def fail(msg):
 
 
 def last_output(d):
-    """File name of the last grid of d/sphdem.xmf (the XDMF index is the run's own list)."""
+    """File name of the last step of d/sphdem.xmf (the XDMF index is the run's own list): the file
+    of its (first) grid's topology."""
     xmf = os.path.join(d, "sphdem.xmf")
     if not os.path.isfile(xmf):
         fail(f"{xmf} does not exist: did the run on this rank count fail?")
@@ -35,21 +42,23 @@ def last_output(d):
         root = ET.parse(xmf).getroot()
     except ET.ParseError as e:
         fail(f"{xmf} does not parse: {e}")
-    items = [it.text.strip() for g in root.iter("Grid") if g.get("GridType") == "Uniform"
-             for it in g.iter("DataItem")]
+    steps = root.findall("./Domain/Grid/Grid")
+    items = [it.text.strip() for it in steps[-1].iter("DataItem")] if steps else []
     if not items:
         fail(f"{xmf} lists no particle file")
-    return os.path.join(d, items[-1].split(":")[0])
+    return os.path.join(d, items[0].split(":")[0])
 
 
-def load(d):
+def load(d, rtol):
     path = last_output(d)
+    s = sphio.read_step(path, FIELDS + ("kind", "rank", "mass", "id"))
+    for k in FIELDS + ("mass",):
+        if rtol < 1e-6 and s[k].dtype != np.float64:
+            fail(f"{path}: /{k} is {s[k].dtype}: a comparison to {rtol:g} needs float64 files (-out_precision double)")
+    order = np.argsort(s["id"], kind="stable")
+    out = {k: s[k][order] for k in FIELDS + ("kind", "rank", "mass", "id")}
+    out["time"] = s["time"]
     with h5py.File(path, "r") as f:
-        ids = f["id"][...]
-        order = np.argsort(ids, kind="stable")
-        out = {k: f[k][...][order] for k in FIELDS + ("kind", "rank", "mass")}
-        out["id"] = ids[order]
-        out["time"] = float(f.attrs["time"])
         out["step"] = int(f.attrs["step"])
     out["path"] = path
     with open(os.path.join(d, "diagnostics.csv")) as fp:
@@ -66,7 +75,7 @@ def main():
     ap.add_argument("ref")
     ap.add_argument("dirs", nargs="+")
     a = ap.parse_args()
-    ref = load(a.ref)
+    ref = load(a.ref, a.rtol)
     n = ref["id"].size
     scale = {k: float(np.abs(ref[k]).max()) for k in FIELDS}
     nranks_ref = np.unique(ref["rank"]).size
@@ -79,7 +88,7 @@ def main():
     worst = 0.0
     failures = []
     for d in a.dirs:
-        run = load(d)
+        run = load(d, a.rtol)
         print(f"{run['path']}:")
         if run["id"].size != n or not np.array_equal(run["id"], ref["id"]):
             missing = np.setdiff1d(ref["id"], run["id"]).size

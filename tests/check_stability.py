@@ -50,15 +50,17 @@ def particle_files(d):
 
 
 def read_files(d, fields=("position", "velocity", "density", "pressure", "kind", "mass", "id")):
-    """Every particle file of d, in order: a dict of the fields and the time."""
+    """Every particle file of d, in order: a dict of the fields of every particle (the walls written
+    apart included), the time and the step."""
     import h5py
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "common"))
+    import sphio
     out = []
     for fn in particle_files(d):
+        r = sphio.read_step(fn, fields)
         with h5py.File(fn, "r") as f:
-            r = {k: f[k][...] for k in fields if k in f}
-            r["time"] = float(f.attrs["time"])
             r["step"] = int(f.attrs["step"])
-            r["path"] = fn
+        r["path"] = fn
         out.append(r)
     return out
 

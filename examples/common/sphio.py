@@ -1,4 +1,5 @@
-"""Readers for sphdem output (HDF5 particle files, diagnostics.csv), shared by the plotting scripts."""
+"""Readers for sphdem output (HDF5 particle files, walls.h5, diagnostics.csv), shared by the plotting
+scripts and the tests' checkers."""
 import glob
 import os
 from pathlib import Path
@@ -28,10 +29,27 @@ def particle_files(out_dir):
     return files
 
 
-def read_step(path, fields=("position", "velocity", "density", "pressure", "kind", "id")):
+def attr_str(v):
+    """A string attribute as h5py gives it (bytes for sphdem's fixed-length strings) as str."""
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def read_step(path, fields=("position", "velocity", "density", "pressure", "kind", "id"), walls=True):
+    """One output time of particle file path: each dataset of fields that the run wrote, one row per
+    particle, as stored (float32 reals unless the run had -out_precision double), and "time" [s].
+    With walls (the default), the fixed boundary particles that the run wrote apart follow the
+    file's own rows: what of them does not change from walls.h5, the rest from the file's /walls
+    group. walls=False gives the file's own rows only (without the walls, if written apart)."""
     with h5py.File(path, "r") as f:
-        d = {k: f[k][...] for k in fields if k in f}
+        d = {k: f[k][...] for k in fields if k in f and isinstance(f[k], h5py.Dataset)}
         d["time"] = float(f.attrs["time"])
+        if walls and "walls_file" in f.attrs:
+            with h5py.File(os.path.join(os.path.dirname(path), attr_str(f.attrs["walls_file"])), "r") as w:
+                for k in list(d):
+                    if k == "time":
+                        continue
+                    src = f["walls"] if k in f["walls"] else w
+                    d[k] = np.concatenate([d[k], src[k][...]])
     return d
 
 
