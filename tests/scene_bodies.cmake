@@ -71,7 +71,8 @@ set_tests_properties(scene_bodies_float_check PROPERTIES FIXTURES_REQUIRED scene
 # particle by particle and in the body's trajectory.
 sphdem_scene_clean(bodies_float_mdbc)
 foreach(np 1 2)
-  sphdem_scene_run(bodies_float_mdbc np${np} ${np} 300 -options_file ${SPHDEM_SCENES}/bodies_float.opts -sph_boundary_walls mdbc -sph_boundary_bodies mdbc -ts_max_steps 150)
+  # float64 files: check_ranks.py compares them to 1e-9
+  sphdem_scene_run(bodies_float_mdbc np${np} ${np} 300 -options_file ${SPHDEM_SCENES}/bodies_float.opts -sph_boundary_walls mdbc -sph_boundary_bodies mdbc -ts_max_steps 150 -out_precision double)
 endforeach()
 set(bfm ${SPHDEM_SCENE_OUT}/scene_bodies_float_mdbc)
 add_test(NAME scene_bodies_float_mdbc_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_ranks.py --rtol 1e-9 ${bfm}/np1 ${bfm}/np2)
