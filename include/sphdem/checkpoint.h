@@ -28,6 +28,7 @@ typedef struct {
   char        restart[PETSC_MAX_PATH_LEN]; /* -ts_restart */
   PetscBool   restarting;
   PetscInt    nwritten;
+  char        file[PETSC_MAX_PATH_LEN]; /* the last checkpoint written ("" before the first) */
   PetscInt    npart;
   struct {
     const char         *name;

@@ -9,7 +9,9 @@
      -ts_dt DT, -ts_cfl C                fixed or adaptive step
      -ts_monitor_interval N              steps between monitor lines (0: none)
      -ts_checkpoint_interval T           a checkpoint every T s of simulated time and at the end (0: none)
-     -ts_max_walltime S                  after S s of wall time in the loop, a checkpoint and a clean stop */
+     -ts_max_walltime S                  after S s of wall time in the loop, a checkpoint and a clean stop
+   A stop signal (stopsignal.h) caught on any rank stops every rank at the end of the same step,
+   through the checkpoint and final output of the wall-time stop. */
 #include <petscsys.h>
 
 typedef struct _n_SphTS SphTS;
@@ -17,7 +19,9 @@ typedef struct _n_SphTS SphTS;
 typedef struct {
   void *ctx;
   /* Start of a step at ts->t: prepare it and return the largest stable step at CFL 1 (the same on
-     every rank). It raises the error itself, on every rank, if the last step left a broken state. */
+     every rank). It raises the error itself, on every rank, if the last step left a broken state.
+     It may carry ts->stop_request in the reduction it does anyway and set ts->stop_signal to its
+     largest value over the ranks; if it leaves ts->stop_signal at -1, the controller reduces it. */
   PetscErrorCode (*begin)(void *ctx, SphTS *ts, PetscReal *dt_stable);
   /* What bounds the stable step, for the messages (e.g. "acoustic, force and viscous limits"). */
   const char *limits;
@@ -32,6 +36,8 @@ typedef struct {
   PetscErrorCode (*output)(void *ctx, SphTS *ts);
   /* Write a checkpoint of the whole state at ts->t; may be NULL when none can be written. */
   PetscErrorCode (*checkpoint)(void *ctx, SphTS *ts);
+  /* The file checkpoint wrote, for the messages (read after a checkpoint only). */
+  const char *checkpoint_file;
   /* Did the last step leave a state that must not be written (the next begin() raises)? */
   PetscErrorCode (*failed)(void *ctx, PetscBool *bad);
 } SphTSOps;
@@ -52,7 +58,11 @@ struct _n_SphTS {
   PetscInt       step0;
   PetscReal      ckpt_next; /* time of the next checkpoint */
   PetscBool      warned_dt;
-  PetscBool      stopped_walltime; /* the loop stopped at -ts_max_walltime */
+  PetscBool      stopped_walltime;   /* the loop stopped at -ts_max_walltime */
+  int            stop_request;       /* this rank's stop signal at the start of the step (0: none) */
+  int            stop_signal;        /* the largest stop_request over the ranks, agreed in the step */
+  int            stopped_signal;     /* the loop stopped for this signal before its end (0: it did not) */
+  PetscBool      stopped_checkpoint; /* ... and wrote a checkpoint (not with -out_none) */
   PetscLogDouble wall0, wall_run;
   SphTSOps       ops;
 };

@@ -325,16 +325,17 @@ static PetscErrorCode WireTimeLoop(SphSim *sim)
   st->io        = sim->io;
   st->bodyio    = &sim->bodyio;
   PetscCall(SphIOIsOff(sim->io, &none));
-  ops.ctx        = sim;
-  ops.begin      = TSBegin;
-  ops.limits     = SphStepperLimits(st);
-  ops.advance    = TSAdvance;
-  ops.post_step  = TSPostStep;
-  ops.monitor    = TSMonitor;
-  ops.failed     = TSFailed;
-  ops.output_due = TSOutputDue;
-  ops.output     = TSOutput;
-  ops.checkpoint = none ? NULL : TSCheckpoint;
+  ops.ctx             = sim;
+  ops.begin           = TSBegin;
+  ops.limits          = SphStepperLimits(st);
+  ops.advance         = TSAdvance;
+  ops.post_step       = TSPostStep;
+  ops.monitor         = TSMonitor;
+  ops.failed          = TSFailed;
+  ops.output_due      = TSOutputDue;
+  ops.output          = TSOutput;
+  ops.checkpoint      = none ? NULL : TSCheckpoint;
+  ops.checkpoint_file = sim->ckpt.file;
   PetscCall(SphTSSetOps(&sim->ts, &ops));
   PetscFunctionReturn(0);
 }
@@ -506,4 +507,10 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphBoundaryDestroy(&sim->boundary));
   PetscCall(SphCheckpointDestroy(&sim->ckpt));
   PetscFunctionReturn(0);
+}
+
+int SphSimExitStatus(const SphSim *sim)
+{
+  if (!sim->ts.stopped_signal) return 0;
+  return sim->ts.stopped_checkpoint ? SPH_EXIT_SIGNAL : SPH_EXIT_SIGNAL_NO_CHECKPOINT;
 }

@@ -2,6 +2,7 @@ static const char help[] = "sphdem: weakly compressible SPH for free-surface wat
                            "Usage: mpiexec -n 2 sphdem -options_file examples/<case>/<case>.opts [-out_dir D] [-log_view]\n\n";
 
 #include <sphdem/app.h>
+#include <sphdem/stopsignal.h>
 #include <sphdem/version.h>
 #include <hdf5.h>
 #include <metis.h>
@@ -25,7 +26,7 @@ int main(int argc, char **argv)
 {
   SphSim         sim;
   PetscErrorCode ierr;
-  int            running = 0, version = 0;
+  int            running = 0, version = 0, status;
   PetscBool      traceback = PETSC_FALSE;
 
   /* -version: ours, without PETSc's banner (PetscInitialize would print it and go on) */
@@ -37,6 +38,8 @@ int main(int argc, char **argv)
       break;
     }
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  /* after PetscInitialize, so that ours and not PETSc's handles the stop signals (stopsignal.h) */
+  PetscCall(SphStopSignalInstall());
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-sph_error_traceback", &traceback, NULL));
   if (version) {
     unsigned hmaj, hmin, hrel;
@@ -60,7 +63,8 @@ int main(int argc, char **argv)
     (void)PetscFinalize();
     return 1;
   }
+  status = SphSimExitStatus(&sim);
   PetscCall(SphSimDestroy(&sim));
   PetscCall(PetscFinalize());
-  return 0;
+  return status;
 }

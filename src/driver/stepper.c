@@ -339,7 +339,13 @@ PetscErrorCode SphStepperBegin(SphStepper *st, SphTS *ts, PetscReal *dt_stable)
     dtloc = PetscMin(dtloc, dtc);
   }
   if (st->nbad) dtloc = -1; /* a broken state from the last step: every rank stops below */
-  PetscCall(MPIU_Allreduce(&dtloc, &dtglob, 1, MPIU_REAL, MPIU_MIN, st->comm));
+  {
+    /* the controller's stop request rides along (ts.h): the min of its negative is minus its max */
+    PetscReal loc[2] = {dtloc, -(PetscReal)ts->stop_request}, glob[2];
+    PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_REAL, MPIU_MIN, st->comm));
+    dtglob          = glob[0];
+    ts->stop_signal = (int)-glob[1];
+  }
   PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
   if (dtglob < 0) {
     if (st->nbad)

@@ -1,6 +1,7 @@
 /* The time controller (ts.h): the clock, the step size, the cadence of monitors, output and
-   checkpoints, the wall-time stop. Everything physical comes through SphTSOps. */
+   checkpoints, the wall-time and signal stops. Everything physical comes through SphTSOps. */
 #include <sphdem/ts.h>
+#include <sphdem/stopsignal.h>
 #include <petscviewer.h>
 
 PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
@@ -62,7 +63,11 @@ PetscErrorCode SphTSStep(SphTS *ts, MPI_Comm comm, PetscReal tend)
   PetscReal dts;
 
   PetscFunctionBeginUser;
+  /* a signal may reach some ranks only: they agree on it in this step's reduction (begin), else here */
+  ts->stop_request = SphStopSignalCaught();
+  ts->stop_signal  = -1;
   PetscCall(ts->ops.begin(ts->ops.ctx, ts, &dts));
+  if (ts->stop_signal < 0) PetscCallMPI(MPI_Allreduce(&ts->stop_request, &ts->stop_signal, 1, MPI_INT, MPI_MAX, comm));
   ts->dt_stable = dts;
   if (ts->dt_fixed > 0) {
     ts->dt = ts->dt_fixed;
@@ -116,6 +121,12 @@ PetscErrorCode SphTSSolve(SphTS *ts, MPI_Comm comm)
       PetscCall(ts->ops.output(ts->ops.ctx, ts));
       last_out = ts->t;
     }
+    /* a stop signal: the step is done; the wall-time stop's end follows (a step that reached the end
+       of the run ends it as usual) */
+    if (ts->stop_signal > 0 && ts->t < tend && ts->step < ts->max_steps) {
+      ts->stopped_signal = ts->stop_signal;
+      break;
+    }
     if (ts->ckpt_interval > 0 && ts->t >= ts->ckpt_next * (1 - 1e-12) && ts->t < tend) PetscCall(Checkpoint(ts));
     if (ts->max_walltime > 0 && ts->step % 10 == 0) {
       /* rank 0's clock decides, so that every rank stops at the same step */
@@ -139,6 +150,14 @@ PetscErrorCode SphTSSolve(SphTS *ts, MPI_Comm comm)
   if (ts->monitor && ts->step % ts->monitor && ts->ops.monitor) PetscCall(ts->ops.monitor(ts->ops.ctx, ts));
   if (last_out != ts->t && ts->ops.output) PetscCall(ts->ops.output(ts->ops.ctx, ts));
   /* the state at the end, so that a run can be continued to a later -ts_max_time */
-  if (ts->ckpt_interval > 0 || ts->max_walltime > 0) PetscCall(Checkpoint(ts));
+  ts->stopped_checkpoint = (PetscBool)(ts->stopped_signal && ts->ops.checkpoint);
+  if (ts->ckpt_interval > 0 || ts->max_walltime > 0 || ts->stopped_checkpoint) PetscCall(Checkpoint(ts));
+  if (ts->stopped_signal) {
+    const char *sig = SphStopSignalName(ts->stopped_signal), *file = ts->ops.checkpoint_file ? ts->ops.checkpoint_file : "<out_dir>/checkpoint.h5";
+    if (ts->stopped_checkpoint) PetscCall(PetscPrintf(comm, "Stopped by %s (signal %d) at t = %g s, step %" PetscInt_FMT ": checkpoint %s; continue with -ts_restart %s\n", sig, ts->stopped_signal, (double)ts->t, ts->step, file, file));
+    else PetscCall(PetscPrintf(comm, "Stopped by %s (signal %d) at t = %g s, step %" PetscInt_FMT ": no checkpoint written (-out_none)\n", sig, ts->stopped_signal, (double)ts->t, ts->step));
+    /* the batch system's SIGKILL may follow soon: the log must hold the line already */
+    (void)fflush(PETSC_STDOUT);
+  }
   PetscFunctionReturn(0);
 }

@@ -73,6 +73,7 @@ PetscErrorCode SphCheckpointWrite(SphCheckpoint *ck, const char dir[], PetscReal
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, ck->comm));
   PetscCheck(!err, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s: %s", fname, final, strerror(err));
   ck->nwritten++;
+  PetscCall(PetscStrncpy(ck->file, final, sizeof(ck->file)));
   PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
   PetscCall(PetscPrintf(ck->comm, "Checkpoint: %s at t = %g s, step %" PetscInt_FMT "\n", final, (double)t, step));
   PetscFunctionReturn(0);
