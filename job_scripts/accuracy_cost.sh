@@ -10,6 +10,7 @@
 # Driver options: python3 job_scripts/accuracy_cost.py --help
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SPHDEM_MPI_LOCAL=${SPHDEM_MPI_LOCAL:-1} # this machine only: shared memory, oversubscription (env.sh)
 source job_scripts/env.sh
 [ -x build/sphdem ] || bash job_scripts/build.sh
 LADDER=default

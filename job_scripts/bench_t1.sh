@@ -14,6 +14,7 @@
 # Usage: [DSPH=...] bash job_scripts/bench_t1.sh [extra sphdem options, e.g. -dp 0.011]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SPHDEM_MPI_LOCAL=${SPHDEM_MPI_LOCAL:-1} # this machine only: shared memory, oversubscription (env.sh)
 source job_scripts/env.sh
 [ -x build/sphdem ] || bash job_scripts/build.sh
 STEPS=${STEPS:-60}

@@ -13,6 +13,7 @@
 # A failed run or check does not stop the suite: it is a FAIL row; the script exits 1 if any failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SPHDEM_MPI_LOCAL=${SPHDEM_MPI_LOCAL:-1} # this machine only: shared memory, oversubscription (env.sh)
 source job_scripts/env.sh
 [ -x build/sphdem ] || bash job_scripts/build.sh
 SIZE=full

@@ -5,6 +5,7 @@
 # each pass criterion. About 1 hour on 2 cores. Usage: bash job_scripts/validate_fluid.sh [tank|tank_relaxed|dam|dam_av]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SPHDEM_MPI_LOCAL=${SPHDEM_MPI_LOCAL:-1} # this machine only: shared memory, oversubscription (env.sh)
 source job_scripts/env.sh
 [ -x build/sphdem ] || bash job_scripts/build.sh
 NP=${NP:-2}
