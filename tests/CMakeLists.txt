@@ -43,6 +43,7 @@ set(SPHDEM_TEST_CMAKE
   bodysurface.cmake
   contact.cmake
   io.cmake
+  job_scripts.cmake
   partition.cmake
   scene.cmake
   scene_bodies.cmake
