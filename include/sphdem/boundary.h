@@ -34,6 +34,7 @@ typedef struct {
   const char *summary;            /* one line for the run log: what it does, with its source */
   PetscBool   integrates_density; /* its particles integrate continuity (eq. 4) with the water */
   PetscReal   wall_repulsion;     /* the water-wall repulsion's default strength with it on the walls */
+  PetscBool   wetting;            /* its Compute also sets each particle's wetness (SphBoundary meff) */
   /* Density of the owned boundary particles whose kind is set in kinds[] (SphKind), once per force
      evaluation before the sweep, from the fluid of both sets (owned and ghosts, cell-sorted, fluid
      first in each cell; set[0] is f); bs: the bodies, with their last totals F, T. The ghosts'
@@ -57,13 +58,20 @@ struct _SphBoundary {
   PetscBool                 xsph_on; /* ... and it runs: water with XSPH and some dynamic boundary */
   /* the XSPH pass's scratch: the water of one cell's 27 neighbours, single-precision coordinates
      for the filter and (set, index) of each, and the filter's mask and list */
-  float     *cx, *cy, *cz;
-  PetscInt  *cj, *cl;
-  int       *cset, *cmk;
-  PetscInt   ccap;
-  PetscBool  computed[4]; /* per SphKind: density set by its rule's Compute (else continuity) */
-  PetscBool  active;      /* some boundary particle of this scene has its density computed */
-  PetscReal *acc;         /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
+  float    *cx, *cy, *cz;
+  PetscInt *cj, *cl;
+  int      *cset, *cmk;
+  PetscInt  ccap;
+  PetscBool computed[4]; /* per SphKind: density set by its rule's Compute (else continuity) */
+  /* A rule with wetting: the mass with which each owned particle acts on the water (its own, times
+     the wetness 0..1 of a boundary particle: 0 where it mirrors no water), set by
+     SphBoundaryComputeDensity and its rule, and the ghosts' copies, which the caller fetches
+     (SphHaloBcastReal). The stepper then gives the sweeps and the coupling these masses. */
+  PetscBool  wetting;
+  PetscReal *meff, *gmeff;
+  PetscInt   meff_cap, gmeff_cap;
+  PetscBool  active; /* some boundary particle of this scene has its density computed */
+  PetscReal *acc;    /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
   PetscInt   nb;
   PetscReal  g[3];
   PetscBool  body_accel;                          /* -sph_boundary_body_acceleration: a_b with the body's lagged A, alpha */

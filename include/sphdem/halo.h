@@ -43,6 +43,8 @@ PETSC_EXTERN PetscErrorCode SphHaloBuild(SphHalo *, SphGrid *, const SphFields *
 PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
 /* Refresh ghost density only (after the boundary particles' were extrapolated). */
 PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
+/* Copy one real per owned particle (indexed as f) to the ghosts (indexed as h->x). */
+PETSC_EXTERN PetscErrorCode SphHaloBcastReal(SphHalo *, const PetscReal *owned, PetscReal *ghosts);
 /* Copy 3 integers per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
    [ng][3]) of the last build: the fixed-point XSPH corrections (fluid.h). */
 PETSC_EXTERN PetscErrorCode SphHaloBcastInt3(SphHalo *, const int32_t *owned, int32_t *ghosts);

@@ -349,8 +349,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(PetscOptionsHasName(NULL, NULL, "-help", &sim->help));
   PetscCall(SphSceneSetFromOptions(&sim->scene, sim->comm));
   PetscCall(SphFluidSetFromOptions(&sim->fluid, sim->comm));
-  PetscCall(SphGridSetFromOptions(&sim->grid, sim->comm));
   PetscCall(SphShiftingSetFromOptions(&sim->shifting, sim->comm));
+  PetscCall(SphGridSetFromOptions(&sim->grid, sim->comm));
   PetscCall(SphPartitionSetFromOptions(&sim->part, sim->comm));
   PetscCall(SphIOCreate(sim->comm, &sim->io));
   PetscCall(SphIOSetFromOptions(sim->io));
@@ -373,8 +373,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
      support still sizes the cells) */
   sim->fluid.speed_bound = sim->stepper.guard_speed; /* the guard bounds the speeds the fixed-point XSPH must hold */
   PetscCall(SphFluidSetUp(&sim->fluid, sim->scene.dp, sim->scene.depth, sim->scene.g, sim->has_fluid));
-  {
   PetscCall(SphShiftingSetUp(&sim->shifting, &sim->fluid));
+  {
     /* the bodies' boundary layers are as many as the walls' (SphSceneSetDomain's rule) */
     const PetscInt layers = sim->scene.layers ? sim->scene.layers : PetscMax(1, (PetscInt)PetscCeilReal(sim->fluid.kernel.support / sim->scene.dp - 0.5 - 1e-9));
     PetscCall(SphBodiesSetUp(&sim->bodies, &sim->fluid, sim->scene.dp, layers, sim->has_fluid, sim->scene.g, sim->comm));
@@ -427,8 +427,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphSceneView(&sim->scene, v));
   if (sim->has_fluid) {
     PetscCall(SphFluidView(&sim->fluid, v));
-    PetscCall(SphBoundaryView(&sim->boundary, v));
     PetscCall(SphShiftingView(&sim->shifting, v));
+    PetscCall(SphBoundaryView(&sim->boundary, v));
   } else PetscCall(PetscViewerASCIIPrintf(v, "Fluid: none in this scene (no SPH sweep runs)\n"));
   PetscCall(SphBodiesView(&sim->bodies, v));
   PetscCall(ViewEffects(sim, v));
@@ -498,8 +498,8 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphHaloDestroy(&sim->halo));
   PetscCall(SphDomainDestroy(&sim->dom));
   PetscCall(SphGridDestroy(&sim->grid));
-  PetscCall(SphShiftingDestroy(&sim->shifting));
   PetscCall(SphFluidDestroy(&sim->fluid));
+  PetscCall(SphShiftingDestroy(&sim->shifting));
   PetscCall(SphStepperDestroy(&sim->stepper));
   PetscCall(SphBodyIODestroy(&sim->bodyio));
   PetscCall(SphCouplingDestroy(&sim->coupling));

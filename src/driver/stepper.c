@@ -63,8 +63,20 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
     set[0] = OwnedSet(f);
     set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->m, h->kind};
     if (st->boundary->active) {
-      PetscCall(SphBoundaryComputeDensity(st->boundary, st->fluid, st->grid, set, f, st->bodies));
+      SphBoundary *bd = st->boundary;
+      PetscCall(SphBoundaryComputeDensity(bd, st->fluid, st->grid, set, f, st->bodies));
       PetscCall(SphHaloUpdateDensity(h, f));
+      if (bd->wetting) {
+        /* from here on the water sees each boundary particle with its wetted mass */
+        if (h->ng > bd->gmeff_cap) {
+          PetscCall(PetscFree(bd->gmeff));
+          bd->gmeff_cap = h->ng + h->ng / 50 + 64;
+          PetscCall(PetscMalloc1(bd->gmeff_cap, &bd->gmeff));
+        }
+        PetscCall(SphHaloBcastReal(h, bd->meff, bd->gmeff));
+        set[0].m = bd->meff;
+        set[1].m = bd->gmeff;
+      }
     }
     PetscCall(SphFluidComputeRates(st->fluid, st->grid, set, track_mu));
     if (st->boundary->xsph_on || st->fluid->xsph_cont_on) { /* the XSPH velocity in continuity: the ghosts' corrections, once for both passes */
@@ -76,7 +88,11 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
     if (st->boundary->wall_repel) PetscCall(SphBoundaryRepelWalls(st->boundary, st->grid, &set[0], st->fluid->acc[0]));
     if (st->boundary->repel) PetscCall(SphBoundaryRepel(st->boundary, st->grid, &set[0], st->bodies, st->fluid->acc[0]));
   }
-  if (st->bodies->n) PetscCall(SphCouplingForces(st->coupling, st->bodies, f, h, st->has_fluid ? st->fluid->acc[0] : NULL, st->boundary->repel ? st->boundary->rep_ft : NULL, tau, ts->dt));
+  if (st->bodies->n) {
+    SphFields fw = *f; /* a body's particles push with the masses the water saw */
+    if (st->has_fluid && st->boundary->wetting) fw.m = st->boundary->meff;
+    PetscCall(SphCouplingForces(st->coupling, st->bodies, &fw, h, st->has_fluid ? st->fluid->acc[0] : NULL, st->boundary->repel ? st->boundary->rep_ft : NULL, tau, ts->dt));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -372,17 +388,17 @@ PetscErrorCode SphStepperAdvance(SphStepper *st, SphTS *ts, PetscReal dt)
   PetscFunctionBeginUser;
   PetscCall(Predictor(st, ts, f, dt));
   PetscCall(Rates(st, ts, f, PETSC_FALSE, 0.5 * dt));
+  if (st->has_fluid && st->shifting->active && !st->relaxing) {
+    /* from the midpoint state, whose ghosts Rates has just refreshed */
+    const SphPairSet set[2] = {OwnedSet(f), {st->halo->ng, st->halo->x, st->halo->v, st->halo->rho, st->halo->m, st->halo->kind}};
+    PetscCall(SphShiftingCompute(st->shifting, st->grid, set, f, dt));
+  }
   PetscCall(Corrector(st, ts, f, dt, &amax, &st->nbad, &st->badid, st->why, sizeof(st->why)));
   if (st->bodies->n) PetscCall(SphCouplingCommit(st->coupling));
   st->particle_steps += (PetscLogDouble)f->n;
   st->pairs += st->fluid->npairs; /* the two sweeps of a step have nearly the same pairs */
   PetscCall(SphParticlesRestoreFields(st->ps, f));
   PetscFunctionReturn(0);
-  if (st->has_fluid && st->shifting->active && !st->relaxing) {
-    /* from the midpoint state, whose ghosts Rates has just refreshed */
-    const SphPairSet set[2] = {OwnedSet(f), {st->halo->ng, st->halo->x, st->halo->v, st->halo->rho, st->halo->m, st->halo->kind}};
-    PetscCall(SphShiftingCompute(st->shifting, st->grid, set, f, dt));
-  }
 }
 
 PetscErrorCode SphStepperPostStep(SphStepper *st, SphTS *ts)

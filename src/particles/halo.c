@@ -241,6 +241,16 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SphHaloBcastReal(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphHaloBcastInt3(SphHalo *h, const int32_t *owned, int32_t *ghosts)
 {
   PetscFunctionBeginUser;

@@ -58,6 +58,7 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   b->computed[SPH_KIND_FIXED]  = (PetscBool)(has_fluid && !b->walls->integrates_density);
   b->computed[SPH_KIND_MOVING] = (PetscBool)(has_fluid && nb > 0 && !b->bodies->integrates_density);
   b->active                    = (PetscBool)(b->computed[SPH_KIND_FIXED] || b->computed[SPH_KIND_MOVING]);
+  b->wetting                   = (PetscBool)((b->computed[SPH_KIND_FIXED] && b->walls->wetting) || (b->computed[SPH_KIND_MOVING] && b->bodies->wetting));
   /* the pass runs where there is XSPH and some boundary that integrates its density */
   b->xsph_on = (PetscBool)(b->xsph && has_fluid && fl->eps > 0 && ((has_walls && b->walls->integrates_density) || (nb > 0 && b->bodies->integrates_density)));
   b->nb      = nb;
@@ -174,6 +175,9 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscCall(PetscFree(b->rep_ft));
   PetscCall(PetscFree7(b->cx, b->cy, b->cz, b->cj, b->cl, b->cset, b->cmk));
   b->ccap = 0;
+  PetscCall(PetscFree(b->meff));
+  PetscCall(PetscFree(b->gmeff));
+  b->meff_cap = b->gmeff_cap = 0;
   if (b->ctx_destroy) PetscCall(b->ctx_destroy(&b->ctx));
   b->ctx_destroy = NULL;
   PetscFunctionReturn(0);
@@ -208,6 +212,15 @@ PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, co
 
   PetscFunctionBeginUser;
   if (!bd->active) PetscFunctionReturn(0);
+  if (bd->wetting) {
+    /* every particle acts with its own mass until its rule says how wet it is */
+    if (f->n > bd->meff_cap) {
+      PetscCall(PetscFree(bd->meff));
+      bd->meff_cap = f->n + f->n / 50 + 64;
+      PetscCall(PetscMalloc1(bd->meff_cap, &bd->meff));
+    }
+    PetscCall(PetscArraycpy(bd->meff, f->m, f->n));
+  }
   /* one pass for both kinds where walls and bodies share the rule */
   kinds[SPH_KIND_FIXED]  = bd->computed[SPH_KIND_FIXED];
   kinds[SPH_KIND_MOVING] = (PetscBool)(bd->computed[SPH_KIND_MOVING] && bd->bodies == bd->walls);

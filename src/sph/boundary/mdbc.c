@@ -25,10 +25,15 @@
 
 /* Smallest |det| of the scaled first-order system (English et al. 2022 use 1e-3). */
 #define SPH_MDBC_DET_MIN 1e-3
+/* The wetness ramp, on the kernel sum at the ghost node of water and boundary volumes alike,
+   sum_j V_j W_j: 1 inside the water (the boundary fills what water does not), 0.5 on a flat free
+   surface, 0.68 at a surface particle of the water's lattice, 0.32-0.44 one spacing above it. */
+#define SPH_MDBC_WET_LO 0.5
+#define SPH_MDBC_WET_HI 0.65
 
 /* The value carried back from ghost node xg by e = x_b - x_g, from the water of the 27 cells around
-   cell cg (this rank's). */
-static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscLogDouble *npairs)
+   cell cg (this rank's), and the particle's wetness *wet. */
+static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscReal *wet, PetscLogDouble *npairs)
 {
   const SphKernel    *K   = &fl->kernel;
   const SphKernelType kt  = fl->ktype;
@@ -36,12 +41,13 @@ static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairS
   PetscReal           rho = fl->rho0;
   int                 order;
   SphGhostSums        S;
+  PetscReal           gb = 0; /* the boundary's share of the kernel sum */
 
   SphGhostSumsZero(&S);
   for (int n = 0; n < 27; n++) {
-    PetscInt          j0, j1;
+    PetscInt          j0, j1, j;
     const SphPairSet *B = &set[SphGridNeighbour(g, cg, n, &j0, &j1)];
-    for (PetscInt j = j0; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) { /* the fluid comes first in a cell */
+    for (j = j0; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) { /* the fluid comes first in a cell */
       const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
       const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       if (r2 >= s2) continue;
@@ -49,7 +55,14 @@ static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairS
       SphGhostSumsAdd(&S, r, SphKernelW(K, kt, rr), SphKernelF(K, kt, rr), B->m[j], B->rho[j]);
       (*npairs)++;
     }
+    for (; j < j1; j++) { /* the boundary particles: their rest volume only (their densities are being set) */
+      const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
+      const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      if (r2 >= s2 || B->kind[j] == SPH_KIND_SURFACE) continue;
+      gb += B->m[j] * SphKernelW(K, kt, PetscSqrtReal(r2));
+    }
   }
+  *wet = PetscMin(1.0, PetscMax(0.0, (S.A[0] + gb / fl->rho0 - SPH_MDBC_WET_LO) / (SPH_MDBC_WET_HI - SPH_MDBC_WET_LO)));
   {
     /* the hydrostatic gradient, assumed where the water does not give one */
     const PetscReal k = fl->rho0 / (fl->c0 * fl->c0), G[3] = {k * fl->g[0], k * fl->g[1], k * fl->g[2]};
@@ -65,8 +78,8 @@ typedef struct {
   PetscInt    *idx;     /* [cap] the particle each is for */
   PetscMPIInt *to;      /* [cap] the rank owning its ghost node's cell */
   PetscInt     rcap;    /* room for incoming requests */
-  PetscReal   *rq, *rv; /* [rcap][6] incoming, [rcap] their values */
-  PetscReal   *v, *sq;  /* [cap] the answers, [cap][6] outgoing in rank order */
+  PetscReal   *rq, *rv; /* [rcap][6] incoming, [rcap][2] their density and wetness */
+  PetscReal   *v, *sq;  /* [cap][2] the answers, [cap][6] outgoing in rank order */
   PetscInt    *perm;    /* [cap] outgoing order */
 } Mdbc;
 
@@ -82,13 +95,30 @@ static PetscErrorCode MdbcDestroy(void **ctx)
   PetscFunctionReturn(0);
 }
 
+/* Room for n outgoing requests, keeping the M->n listed so far. */
 static PetscErrorCode MdbcReserve(Mdbc *M, PetscInt n)
 {
+  PetscReal   *q, *v, *sq;
+  PetscInt    *idx, *perm, cap;
+  PetscMPIInt *to;
+
   PetscFunctionBeginUser;
   if (n <= M->cap) PetscFunctionReturn(0);
+  cap = 2 * n + 64;
+  PetscCall(PetscMalloc6(6 * cap, &q, cap, &idx, cap, &to, 2 * cap, &v, 6 * cap, &sq, cap, &perm));
+  if (M->n) {
+    PetscCall(PetscArraycpy(q, M->q, 6 * M->n));
+    PetscCall(PetscArraycpy(idx, M->idx, M->n));
+    PetscCall(PetscArraycpy(to, M->to, M->n));
+  }
   PetscCall(PetscFree6(M->q, M->idx, M->to, M->v, M->sq, M->perm));
-  M->cap = 2 * n + 64;
-  PetscCall(PetscMalloc6(6 * M->cap, &M->q, M->cap, &M->idx, M->cap, &M->to, M->cap, &M->v, 6 * M->cap, &M->sq, M->cap, &M->perm));
+  M->q    = q;
+  M->idx  = idx;
+  M->to   = to;
+  M->v    = v;
+  M->sq   = sq;
+  M->perm = perm;
+  M->cap  = cap;
   PetscFunctionReturn(0);
 }
 
@@ -122,12 +152,16 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
 
       if (!kinds[kind]) continue;
       f->rho[i] = fl->rho0;
-      found     = SphBoundarySurfacePoint(bd, bs, kind, f->body ? f->body[i] : -1, f->xb ? &f->xb[3 * i] : NULL, xi, p);
+      if (bd->wetting) bd->meff[i] = 0; /* dry until its ghost node says otherwise */
+      found = SphBoundarySurfacePoint(bd, bs, kind, f->body ? f->body[i] : -1, f->xb ? &f->xb[3 * i] : NULL, xi, p);
       for (int d = 0; d < 3; d++) xg[d] = 2 * p[d] - xi[d];
       if (!found || (cg = SphGridCellOf(g, xg)) < 0 || g->owner[cg] < 0) continue; /* no surface, or the node is outside the domain: dry */
       for (int d = 0; d < 3; d++) e[d] = xi[d] - xg[d];
-      if (g->owner[cg] == g->rank) f->rho[i] = GhostValue(fl, g, set, cg, xg, e, &npairs);
-      else {
+      if (g->owner[cg] == g->rank) {
+        PetscReal wet;
+        f->rho[i] = GhostValue(fl, g, set, cg, xg, e, &wet, &npairs);
+        if (bd->wetting) bd->meff[i] = wet * f->m[i];
+      } else {
         PetscCall(MdbcReserve(M, M->n + 1));
         for (int d = 0; d < 3; d++) {
           M->q[6 * M->n + d]     = xg[d];
@@ -167,7 +201,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   if (nin > M->rcap) {
     PetscCall(PetscFree2(M->rq, M->rv));
     M->rcap = 2 * nin + 64;
-    PetscCall(PetscMalloc2(6 * M->rcap, &M->rq, M->rcap, &M->rv));
+    PetscCall(PetscMalloc2(6 * M->rcap, &M->rq, 2 * M->rcap, &M->rv));
   }
   PetscCall(PetscMalloc1(2 * (nto + nfrom) + 1, &req));
   {
@@ -180,15 +214,21 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   for (PetscInt k = 0; k < nin; k++) {
     const PetscReal *xg = &M->rq[6 * k], *e = &M->rq[6 * k + 3];
     const PetscInt   cg = SphGridCellOf(g, xg);
-    M->rv[k]            = cg >= 0 && g->owner[cg] == g->rank ? GhostValue(fl, g, set, cg, xg, e, &npairs) : fl->rho0;
+    M->rv[2 * k]        = fl->rho0;
+    M->rv[2 * k + 1]    = 0;
+    if (cg >= 0 && g->owner[cg] == g->rank) M->rv[2 * k] = GhostValue(fl, g, set, cg, xg, e, &M->rv[2 * k + 1], &npairs);
   }
   {
     PetscInt o = 0, p = 0;
-    for (PetscMPIInt k = 0; k < nto; k++, p += tocount[k - 1]) PetscCallMPI(MPI_Irecv(&M->v[p], (PetscMPIInt)tocount[k], MPIU_REAL, toranks[k], tag1, bd->comm, &req[k]));
-    for (PetscMPIInt k = 0; k < nfrom; k++, o += fromcount[k - 1]) PetscCallMPI(MPI_Isend(&M->rv[o], (PetscMPIInt)fromcount[k], MPIU_REAL, fromranks[k], tag1, bd->comm, &req[nto + k]));
+    for (PetscMPIInt k = 0; k < nto; k++, p += tocount[k - 1]) PetscCallMPI(MPI_Irecv(&M->v[2 * p], (PetscMPIInt)(2 * tocount[k]), MPIU_REAL, toranks[k], tag1, bd->comm, &req[k]));
+    for (PetscMPIInt k = 0; k < nfrom; k++, o += fromcount[k - 1]) PetscCallMPI(MPI_Isend(&M->rv[2 * o], (PetscMPIInt)(2 * fromcount[k]), MPIU_REAL, fromranks[k], tag1, bd->comm, &req[nto + k]));
     PetscCallMPI(MPI_Waitall(nfrom + nto, req, MPI_STATUSES_IGNORE));
   }
-  for (PetscInt k = 0; k < M->n; k++) f->rho[M->idx[M->perm[k]]] = M->v[k];
+  for (PetscInt k = 0; k < M->n; k++) {
+    const PetscInt i = M->idx[M->perm[k]];
+    f->rho[i]        = M->v[2 * k];
+    if (bd->wetting) bd->meff[i] = M->v[2 * k + 1] * f->m[i];
+  }
   PetscCall(PetscFree(req));
   PetscCall(PetscFree(fromranks));
   PetscCall(PetscFree(fromcount));
@@ -202,5 +242,6 @@ const SphBoundaryRuleOps SphBoundaryRuleOps_mdbc = {
     .summary            = "density of the water at the mirrored ghost node, first-order consistent (English et al. 2022)",
     .integrates_density = PETSC_FALSE,
     .wall_repulsion     = 0.0,
+    .wetting            = PETSC_TRUE,
     .Compute            = MdbcCompute,
 };
