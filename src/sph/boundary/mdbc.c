@@ -6,8 +6,13 @@
    neighbours for the first-order system, the Shepard value carried along the hydrostatic gradient
    rho0 g / c0^2 (a node above the free surface reads the pressure falling to zero there, not the
    top layer's mean); with none, rho0 (a dry wall).
-   The density is bounded below by rho0 (a wall never pulls the water). The particle keeps its own velocity (the wall's, a body's
-   rigid motion).
+   The density is bounded below by rho0 (a wall never pulls the water). The particle keeps its own
+   velocity (the wall's, a body's rigid motion).
+
+   Wetness: a particle whose ghost node lies outside the water mirrors nothing, yet would push the
+   water next to it with the water's own pressure term; it acts on the water with its mass times
+   its wetness, a ramp on the kernel sum of all volumes at the ghost node (SPH_MDBC_WET_LO/HI),
+   through bd->meff (boundary.h).
 
    The surface, from the geometry: a tank wall particle mirrors through the nearest point of the
    water's box (through the face, the edge or the corner: x_g = 2 p - x_b); an obstacle particle
