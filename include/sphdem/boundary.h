@@ -35,6 +35,7 @@ typedef struct {
   PetscBool   integrates_density; /* its particles integrate continuity (eq. 4) with the water */
   PetscReal   wall_repulsion;     /* the water-wall repulsion's default strength with it on the walls */
   PetscBool   wetting;            /* its Compute also sets each particle's wetness (SphBoundary meff) */
+  PetscBool   per_step;           /* its Compute runs once per step, at the step's first evaluation */
   /* Density of the owned boundary particles whose kind is set in kinds[] (SphKind), once per force
      evaluation before the sweep, from the fluid of both sets (owned and ghosts, cell-sorted, fluid
      first in each cell; set[0] is f); bs: the bodies, with their last totals F, T. The ghosts'
@@ -112,8 +113,9 @@ PETSC_EXTERN PetscErrorCode SphBoundaryDestroy(SphBoundary *);
 PETSC_EXTERN PetscBool SphBoundarySurfacePoint(const SphBoundary *, const SphBodies *, PetscInt kind, PetscInt k, const PetscReal xb[3], const PetscReal x[3], PetscReal p[3]);
 
 /* The density of every owned boundary particle whose rule computes it (SphBoundaryRuleOps.Compute),
-   once per force evaluation before the sweep; nothing if no rule of this scene does. */
-PETSC_EXTERN PetscErrorCode SphBoundaryComputeDensity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs);
+   before the sweep of each force evaluation (first: the step's first), or of the first only for a
+   rule with per_step; nothing if no rule of this scene does. */
+PETSC_EXTERN PetscErrorCode SphBoundaryComputeDensity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscBool first);
 /* Water kept out of bodies: a short-range repulsion between each water particle a and each body
    whose true surface is closer than r0 = dp/2, from the signed distance phi of x_a to that surface
    and the outward normal n there (bodydistance.h),

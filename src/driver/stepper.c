@@ -64,7 +64,7 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
     set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->m, h->kind};
     if (st->boundary->active) {
       SphBoundary *bd = st->boundary;
-      PetscCall(SphBoundaryComputeDensity(bd, st->fluid, st->grid, set, f, st->bodies));
+      PetscCall(SphBoundaryComputeDensity(bd, st->fluid, st->grid, set, f, st->bodies, track_mu));
       PetscCall(SphHaloUpdateDensity(h, f));
       if (bd->wetting) {
         /* from here on the water sees each boundary particle with its wetted mass */

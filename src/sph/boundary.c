@@ -206,13 +206,13 @@ PetscErrorCode SphBoundaryRuleRegister(const char name[], const SphBoundaryRuleO
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs)
+PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, PetscBool first)
 {
   PetscBool kinds[4] = {PETSC_FALSE, PETSC_FALSE, PETSC_FALSE, PETSC_FALSE};
 
   PetscFunctionBeginUser;
   if (!bd->active) PetscFunctionReturn(0);
-  if (bd->wetting) {
+  if (bd->wetting && first) {
     /* every particle acts with its own mass until its rule says how wet it is */
     if (f->n > bd->meff_cap) {
       PetscCall(PetscFree(bd->meff));
@@ -224,8 +224,8 @@ PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, co
   /* one pass for both kinds where walls and bodies share the rule */
   kinds[SPH_KIND_FIXED]  = bd->computed[SPH_KIND_FIXED];
   kinds[SPH_KIND_MOVING] = (PetscBool)(bd->computed[SPH_KIND_MOVING] && bd->bodies == bd->walls);
-  if (kinds[SPH_KIND_FIXED] || kinds[SPH_KIND_MOVING]) PetscCall(bd->walls->Compute(bd, fl, g, set, f, bs, kinds));
-  if (bd->computed[SPH_KIND_MOVING] && bd->bodies != bd->walls) {
+  if ((kinds[SPH_KIND_FIXED] || kinds[SPH_KIND_MOVING]) && (first || !bd->walls->per_step)) PetscCall(bd->walls->Compute(bd, fl, g, set, f, bs, kinds));
+  if (bd->computed[SPH_KIND_MOVING] && bd->bodies != bd->walls && (first || !bd->bodies->per_step)) {
     kinds[SPH_KIND_FIXED]  = PETSC_FALSE;
     kinds[SPH_KIND_MOVING] = PETSC_TRUE;
     PetscCall(bd->bodies->Compute(bd, fl, g, set, f, bs, kinds));

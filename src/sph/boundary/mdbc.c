@@ -22,7 +22,8 @@
    ghost node's cell, which the rank owning that cell holds whole (its own and its ghosts): a
    boundary particle whose ghost node lies in another rank's cell sends it there (the node and the
    offset back to the particle) and gets the value back, so the result does not depend on the
-   decomposition. */
+   decomposition. Evaluated once per step, at its first force evaluation (the walls do not move
+   within a step; DualSPHysics' default too), which halves the rule's cost. */
 #include <sphdem/boundary.h>
 #include <sphdem/bodydistance.h>
 #include <sphdem/ghostnode.h>
@@ -50,9 +51,9 @@ static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairS
 
   SphGhostSumsZero(&S);
   for (int n = 0; n < 27; n++) {
-    PetscInt          j0, j1, j;
+    PetscInt          j0, j1;
     const SphPairSet *B = &set[SphGridNeighbour(g, cg, n, &j0, &j1)];
-    for (j = j0; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) { /* the fluid comes first in a cell */
+    for (PetscInt j = j0; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) { /* the fluid comes first in a cell */
       const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
       const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       if (r2 >= s2) continue;
@@ -60,14 +61,21 @@ static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairS
       SphGhostSumsAdd(&S, r, SphKernelW(K, kt, rr), SphKernelF(K, kt, rr), B->m[j], B->rho[j]);
       (*npairs)++;
     }
-    for (; j < j1; j++) { /* the boundary particles: their rest volume only (their densities are being set) */
-      const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
-      const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-      if (r2 >= s2 || B->kind[j] == SPH_KIND_SURFACE) continue;
-      gb += B->m[j] * SphKernelW(K, kt, PetscSqrtReal(r2));
+  }
+  /* the boundary's share matters only between no water (dry) and water enough alone (wet) */
+  if (S.A[0] > 0 && S.A[0] < SPH_MDBC_WET_HI) {
+    for (int n = 0; n < 27; n++) {
+      PetscInt          j0, j1;
+      const SphPairSet *B = &set[SphGridNeighbour(g, cg, n, &j0, &j1)];
+      for (PetscInt j = j0; j < j1; j++) { /* the boundary particles: their rest volume (their densities are being set) */
+        const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
+        const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        if (r2 >= s2 || B->kind[j] == SPH_KIND_FLUID || B->kind[j] == SPH_KIND_SURFACE) continue;
+        gb += B->m[j] * SphKernelW(K, kt, PetscSqrtReal(r2));
+      }
     }
   }
-  *wet = PetscMin(1.0, PetscMax(0.0, (S.A[0] + gb / fl->rho0 - SPH_MDBC_WET_LO) / (SPH_MDBC_WET_HI - SPH_MDBC_WET_LO)));
+  *wet = S.A[0] > 0 ? PetscMin(1.0, PetscMax(0.0, (S.A[0] + gb / fl->rho0 - SPH_MDBC_WET_LO) / (SPH_MDBC_WET_HI - SPH_MDBC_WET_LO))) : 0.0;
   {
     /* the hydrostatic gradient, assumed where the water does not give one */
     const PetscReal k = fl->rho0 / (fl->c0 * fl->c0), G[3] = {k * fl->g[0], k * fl->g[1], k * fl->g[2]};
@@ -248,5 +256,6 @@ const SphBoundaryRuleOps SphBoundaryRuleOps_mdbc = {
     .integrates_density = PETSC_FALSE,
     .wall_repulsion     = 0.0,
     .wetting            = PETSC_TRUE,
+    .per_step           = PETSC_TRUE,
     .Compute            = MdbcCompute,
 };
