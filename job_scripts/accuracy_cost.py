@@ -13,8 +13,7 @@ picks some, in the order given):
   sphere_drop   examples/sphere_drop/sphere_drop.opts, time step -ts_dt 4e-4 .. 2.5e-5 (both ladders);
                 error: examples/sphere_drop/plot_sphere_drop.py (contact time, largest overlap, apex,
                 RMS of z against the exact linear-spring bounce)
-  dam_break     examples/dam_break/dam_break.opts with -sph_visc_alpha 0 (the paper's physics),
-                dp a/8, a/10 for 0.15 s (quick), a/10, a/15,
+  dam_break     examples/dam_break/dam_break.opts, dp a/8, a/10 for 0.15 s (quick), a/10, a/15,
                 a/20 for 0.25 s (default); error: examples/dam_break/plot_front.py against Martin &
                 Moyce (1952)
   hydrostatic   examples/hydrostatic_tank/hydrostatic_tank.opts, dp 20, 15, 10 mm for 0.3 s (quick),
@@ -167,14 +166,13 @@ def ladders(mode):
                     "hydrostatic", "choice", opt, val, f"hydrostatic_dp{1000 * dp:g}mm_{opt}_{val}", dp,
                     hargs(dp) + [f"-{opt}", val], tmax=tmax, baseline=lab, cost_factor=factor))
 
-    # dam break: dp = a/n, the paper's physics (the example's artificial viscosity off)
+    # dam break: dp = a/n
     opts = os.path.join(EX, "dam_break", "dam_break.opts")
     tmax = 0.15 if quick else 0.25
     for n in ((8, 10) if quick else (10, 15, 20)):
         dp = A_DAM / n
         pts["dam_break"].append(point("dam_break", "dp", "dp", f"a/{n}", f"dam_break_a{n}", dp,
-                                      ["-options_file", opts, "-dp", f"{dp:.10g}", "-ts_max_time", f"{tmax:g}",
-                                       "-sph_visc_alpha", "0"], tmax=tmax))
+                                      ["-options_file", opts, "-dp", f"{dp:.10g}", "-ts_max_time", f"{tmax:g}"], tmax=tmax))
 
     # rising block: the 4 mm file with dp and the start 2 dp above the floor (see its comments);
     # particle files only at the start and the end (the trajectory is in bodies.csv)

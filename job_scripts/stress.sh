@@ -44,10 +44,8 @@ if [ "$SIZE" = full ]; then
   # the scene's flat light box (100 x 100 x 60 mm, 100 kg/m^3) at this size: its 6 mm draft is
   # 1.2 dp, which the particles resolve (at the ctest size it is 0.6 dp, below what they resolve),
   # so the centre and the heave are asked to within half a spacing.
-  # 2 s: the heave has died down. The tank's walls without the ratchet (-sph_boundary_relax_time,
-  # boundary.h) and with the water-wall repulsion, because either dynamic rule alone lets water
-  # about 1.1-1.2 dp past the floor's face under the box's corners at this size
-  LIGHT_SOLID="-dp $DP -ts_max_time 2 -sph_boundary_relax_time 0.05 -sph_wall_repulsion 0.1"
+  # 2 s: the heave has died down.
+  LIGHT_SOLID="-dp $DP -ts_max_time 2"
   LIGHT_SOLID_TOL="--tol 0.5"
   STACK="-dp $DP -ts_max_time 1.2"
   BODIES_IN_FLOW="-dp $DP -ts_max_time 0.4"

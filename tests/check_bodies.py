@@ -290,7 +290,7 @@ def submerged(d, a):
     print(f"submerged: {len(t)} rows to t = {t[-1]:.3f} s; buoyancy {buoy:.4f} N; fz/buoyancy over the"
           f" last {a.window} s: mean {fz[late].mean() / buoy:.4f}, range [{fz[late].min() / buoy:.4f}, {fz[late].max() / buoy:.4f}]")
     check("mean vertical water force / rho0 g V - 1", fz[late].mean() / buoy - 1, -a.tol, a.tol)
-    check("largest sideways water force / rho0 g V", side.max() / buoy, 0, 1e-3)
+    check("largest sideways water force / rho0 g V", side.max() / buoy, 0, a.side_tol)
     if a.compare:
         C = read(a.compare)[0]
         tc, fc = col(C, "t"), col(C, "fz")
@@ -357,6 +357,7 @@ def main():
     p.add_argument("--level", choices=["fill", "pressure"], default="fill", help="float: the water level from a flat fill of the tank or from the pressure beside the body (needs --size)")
     p.add_argument("--volume", type=float, help="submerged: body volume [m^3]")
     p.add_argument("--window", type=float, default=0.2, help="submerged: averaging window at the end [s]")
+    p.add_argument("--side-tol", type=float, default=1e-3, help="submerged: largest sideways force allowed, / rho0 g V")
     p.add_argument("--compare", help="submerged: another run of the same body whose mean vertical force this one must match")
     p.add_argument("--compare-tol", type=float, default=0.01, help="submerged: relative tolerance of --compare")
     p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")

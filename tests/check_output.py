@@ -21,7 +21,7 @@ DIR is the -out_dir of a fixed-step run (-ts_dt DT) of P ranks, LOG its standard
     increasing;
   * every dataset of every file has its "units" attribute (SI, "1" if dimensionless), and every
     file (particle files, walls.h5) the run's attributes: sphdem_version, dp = DP, h = 1.2 sqrt(3)
-    DP, rho0 = R, c0 and the kernel as the log prints them, boundary_walls as the log's rule,
+    DP, rho0 = R, c0, the kernel and the scheme as the log prints them, boundary_walls as the log's rule,
     boundary_bodies "none", and options holding every option of OPTS with its value and -out_dir DIR;
   * sphdem.xmf parses, is one temporal collection with one spatial collection per file, in order,
     with the file's time, of two grids: the particles (F, from the file) and the walls (W + O, from
@@ -185,10 +185,11 @@ def main():
         fail(f"{a.log}: end-of-run line missing or not '{N} particles at the end, 0 removed'")
     m = re.search(r"Fluid: WCSPH, (\S+) kernel, .* c0 = (\S+) m/s", log)
     rule = re.search(r"Boundary particle pressure: walls (\S+),", log)
-    if not m or not rule:
-        fail(f"{a.log}: no 'Fluid: WCSPH, <kernel> kernel, ... c0 = ... m/s' or 'Boundary particle pressure: walls <rule>,' line")
+    scheme = re.search(r"^Scheme: (\w+)", log, re.M)
+    if not m or not rule or not scheme:
+        fail(f"{a.log}: no 'Fluid: WCSPH, <kernel> kernel, ... c0 = ... m/s', 'Boundary particle pressure: walls <rule>,' or 'Scheme: <name>' line")
     run = {"dp": a.dp, "h": 1.2 * math.sqrt(3) * a.dp, "rho0": a.rho0, "c0": float(m.group(2)), "kernel": m.group(1),
-           "boundary_walls": rule.group(1), "boundary_bodies": "none"}
+           "boundary_walls": rule.group(1), "boundary_bodies": "none", "scheme": scheme.group(1)}
     opts = read_opts(a.opts, a.dir)
 
     # expected output times

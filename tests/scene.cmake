@@ -4,7 +4,6 @@
 # runs require a clean of that directory first, so a check never passes on a previous run's files.
 #   scene_ranks_agree*       one dam break on 1, 2 and 3 ranks, matched by id to round-off
 #   scene_hydrostatic_coarse the paper's tank at dp = 0.01 m: particles kept, at rest, rho0 g (H - z)
-#   scene_hydrostatic_relaxed the same after the relaxed start (-ts_relax_time): no start transient
 #   scene_output_readback    HDF5 / XDMF / CSV of a tiny 2-rank run against the scene's counts
 #   scene_bad_*              bad options: non-zero exit with a message naming the option, no hang
 #   scene_help*              -help exits 0 and lists the main options with their units
@@ -63,14 +62,6 @@ set(mol_dir ${SPHDEM_SCENE_OUT}/scene_ranks_agree_molteni)
 sphdem_ranks_agree(ranks_agree_molteni -sph_density_diffusion molteni)
 set_tests_properties(scene_ranks_agree_molteni_np1 PROPERTIES FIXTURES_SETUP "scene_ranks_agree_molteni;scene_ranks_agree_molteni_ref")
 
-# The same with the water's XSPH velocity in the walls' continuity (-sph_boundary_xsph): its pass
-# reads the XSPH corrections of ghost water, broadcast after the sweep.
-sphdem_ranks_agree(ranks_agree_boundary_xsph -sph_boundary_xsph)
-
-# The same with the water's XSPH velocity in its own continuity (-sph_xsph_continuity): each water
-# particle sums its own second pass over its 27 cells, reading the ghosts' broadcast corrections.
-sphdem_ranks_agree(ranks_agree_xsph_continuity -sph_xsph_continuity)
-
 # The modified dynamic boundary on the walls and the obstacle: ghost nodes in another rank's cells are
 # answered by that rank, so the three runs agree.
 sphdem_ranks_agree(ranks_agree_mdbc -sph_boundary_walls mdbc)
@@ -99,30 +90,6 @@ sphdem_scene_run(hydrostatic_coarse run 2 400 -options_file ${PROJECT_SOURCE_DIR
 add_test(NAME scene_hydrostatic_coarse_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
          ${SPHDEM_SCENE_OUT}/scene_hydrostatic_coarse/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131)
 set_tests_properties(scene_hydrostatic_coarse_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_coarse TIMEOUT 60)
-
-# hydrostatic_relaxed: the same tank with the relaxed start (-ts_relax_time 0.2, damping 0.05 s), then
-# 0.1 s. The start transient the paper's hydrostatic start leaves (the top layer pushed off the dry
-# wall above it: about 0.95 % of sqrt(g H) at 0.1 s at this dp) must stay below 0.4 % in every
-# diagnostics row (0.2-0.3 % measured), besides the checks above.
-sphdem_scene_clean(hydrostatic_relaxed)
-sphdem_scene_run(hydrostatic_relaxed run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
-                 -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20 -ts_relax_time 0.2 -ts_relax_damping 0.05)
-add_test(NAME scene_hydrostatic_relaxed_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
-         ${SPHDEM_SCENE_OUT}/scene_hydrostatic_relaxed/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131 --vmax-all-frac 0.004)
-set_tests_properties(scene_hydrostatic_relaxed_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_relaxed TIMEOUT 60)
-
-# hydrostatic_walls_relaxed: the same tank (0.1 s) with the walls without the ratchet
-# (-sph_boundary_relax_time 0.02: five relaxation times; boundary.h). Each wall particle relaxes to
-# its hydrostatic start density (eq. 16), so the water stays as still as with the paper's walls
-# (measured: largest speed 1.04 % of sqrt(g H), layer errors at most 0.52 %). Relaxing the walls to
-# rho0 instead was checked to fail it: the water sinks into the floor (10 % of sqrt(g H), potential
-# energy -1.2 %).
-sphdem_scene_clean(hydrostatic_walls_relaxed)
-sphdem_scene_run(hydrostatic_walls_relaxed run 2 400 -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts
-                 -dp 0.01 -ts_max_time 0.1 -out_interval 0.005 -ts_monitor_interval 20 -sph_boundary_relax_time 0.02)
-add_test(NAME scene_hydrostatic_walls_relaxed_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hydrostatic.py
-         ${SPHDEM_SCENE_OUT}/scene_hydrostatic_walls_relaxed/run --tank 0.15,0.14,0.14 --dp 0.01 --h-nominal 0.131)
-set_tests_properties(scene_hydrostatic_walls_relaxed_check PROPERTIES FIXTURES_REQUIRED scene_hydrostatic_walls_relaxed TIMEOUT 60)
 
 # ---------------------------------------------------------------------------------------------------
 # output_readback: tiny tank on 2 ranks, 6 outputs (0, 0.002, ..., 0.008 and the forced one at
@@ -165,26 +132,14 @@ endfunction()
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
 sphdem_scene_bad(mistyped_option "unknown or unused option.*-ts_max_tme" ${tiny} -ts_max_tme 1)
 sphdem_scene_bad(dp_negative "-dp must be positive" ${tiny} -dp -1)
-sphdem_scene_bad(relax_time_negative "-ts_relax_time must be >= 0" ${tiny} -ts_relax_time -1)
-sphdem_scene_bad(relax_damping_zero "-ts_relax_damping must be positive" ${tiny} -ts_relax_time 0.1 -ts_relax_damping 0)
-sphdem_scene_bad(relax_no_water "Option -ts_relax_time was given, but this scene has nothing for it to act on: it needs water" -options_file ${PROJECT_SOURCE_DIR}/examples/sphere_drop/sphere_drop.opts -out_none -ts_relax_time 0.1)
-sphdem_scene_bad(relax_damping_alone "Option -ts_relax_damping was given.*it needs water and -ts_relax_time > 0" ${tiny} -ts_relax_damping 0.1)
-sphdem_scene_bad(relax_dam_break "-ts_relax_time: the water is not at rest" -options_file ${PROJECT_SOURCE_DIR}/examples/dam_break/dam_break.opts -dp 0.02 -out_none -ts_relax_time 0.1)
 sphdem_scene_bad(fluid_boxes_count "-fluid_boxes expects 6 numbers per box.*got 5" ${tiny} -fluid_boxes 0,0,0,1,1)
 sphdem_scene_bad(fluid_boxes_order "-fluid_boxes: box 0 has lower corner.*direction x" ${tiny} -fluid_boxes 0,0,0,-1,1,1)
 sphdem_scene_bad(tank_size_count "-tank_size expects 3 numbers.*got 2" ${tiny} -tank_size 1,1)
 sphdem_scene_bad(kernel_unknown "Unknown option foo for -sph_kernel" ${tiny} -sph_kernel foo)
-sphdem_scene_bad(bool_value "-sph_boundary_tension expects true or false.*got .maybe." ${tiny} -sph_boundary_tension maybe)
+sphdem_scene_bad(bool_value "-sph_shifting expects true or false.*got .maybe." ${tiny} -sph_shifting maybe)
 sphdem_scene_bad(bool_value_out_none "-out_none expects true or false.*got .2." ${tiny} -out_none 2)
 sphdem_scene_bad(cfl_range "-ts_cfl must be in" ${tiny} -ts_cfl 2)
 sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
-sphdem_scene_bad(pressure_min_range "-sph_pressure_min must be <= 0" ${tiny} -sph_pressure_min 5)
-sphdem_scene_bad(boundary_tension_max_range "-sph_boundary_tension_max must be >= 0" ${tiny} -sph_boundary_tension_max -0.1)
-sphdem_scene_bad(boundary_tension_max_conflict "-sph_boundary_tension false allows no tension at all, but -sph_boundary_tension_max 0.1 allows some" ${tiny} -sph_boundary_tension false -sph_boundary_tension_max 0.1)
-sphdem_scene_bad(boundary_relax_time_range "-sph_boundary_relax_time must be >= 0 s" ${tiny} -sph_boundary_relax_time -0.1)
-sphdem_scene_bad(boundary_relax_time_extrapolated "-sph_boundary_relax_time 0.05 acts on walls that integrate their density, but -sph_boundary_walls extrapolated computes it from the water" ${tiny} -sph_boundary_walls extrapolated -sph_boundary_relax_time 0.05)
-sphdem_scene_bad(boundary_relax_time_no_water "Option -sph_boundary_relax_time was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${PROJECT_SOURCE_DIR}/examples/sphere_drop/sphere_drop.opts -out_none -sph_boundary_relax_time 0.05)
-sphdem_scene_bad(xsph_continuity_no_xsph "-sph_xsph_continuity puts the XSPH velocity into the continuity, but -sph_xsph_eps is 0" ${tiny} -sph_xsph_eps 0 -sph_xsph_continuity)
 sphdem_scene_bad(body_repulsion_range "-sph_body_repulsion must be in \\[0, 10\\], got -1" ${tiny} -sph_body_repulsion -1)
 sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
 sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"
@@ -198,6 +153,17 @@ add_test(NAME scene_help_with_scene COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOU
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -help -options_file ${PROJECT_SOURCE_DIR}/examples/hydrostatic_tank/hydrostatic_tank.opts)
 set_tests_properties(scene_help PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" TIMEOUT 60)
 set_tests_properties(scene_help_with_scene PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)
+
+# The scheme in force is named in the run log, with the run's own options that changed one of its
+# choices; -sph_scheme paper turns the default scheme's shifting and mdbc walls off.
+add_test(NAME scene_scheme_default COMMAND ${SPHDEM_RUN_EXPECT}
+         "--expect=Scheme: default\n.*artificial viscosity alpha = 0.01, XSPH eps = 0.5, density diffusion fourtakas.*Shifting: dr.*walls mdbc" --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 2)
+add_test(NAME scene_scheme_paper COMMAND ${SPHDEM_RUN_EXPECT}
+         "--expect=Scheme: paper, changed by -sph_visc_alpha\n.*artificial viscosity alpha = 0.1, XSPH eps = 0.5, density diffusion none.*Shifting: none.*walls dynamic" --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 2 -sph_scheme paper -sph_visc_alpha 0.1)
+set_tests_properties(scene_scheme_default scene_scheme_paper PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
+sphdem_scene_bad(scheme_unknown "Unknown option dualsph for -sph_scheme" ${tiny} -sph_scheme dualsph)
 
 # partition_load: the load the partition balances. The rising block at dp = 8 mm on 2 ranks (tall dry
 # walls around 52 mm of water): the particle model (fluid 4, boundary 1) leaves the sweep's pairs

@@ -95,13 +95,13 @@ set_tests_properties(scene_bodies_submerged_check scene_bodies_submerged_agree P
 # (tests/data/box_ascii.stl scaled by 0.05) and as the primitive box: the mesh's water-body
 # repulsion reads its sampled distance grid (bodydistance.h) instead of the closed form, and its
 # mean vertical force must match the primitive's within 1 % (measured 0.3 %); both within 15 % of
-# the buoyancy (2 dp is coarse: measured 13.3 % for the primitive, 13.7 % for the mesh), nothing
-# sideways, no water inside.
+# the buoyancy (2 dp is coarse), sideways below 3 % of it (mdbc across faces 2 dp apart: measured
+# 2.1 % for the mesh on the default scheme), no water inside.
 sphdem_scene_clean(bodies_submerged_flat)
 sphdem_scene_run(bodies_submerged_flat mesh 2 600 -options_file ${SPHDEM_SCENES}/bodies_submerged_mesh.opts -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/box_ascii.stl)
 sphdem_scene_run(bodies_submerged_flat box 2 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -body0_size 0.1,0.05,0.025)
 add_test(NAME scene_bodies_submerged_flat_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged_flat/mesh --volume 1.25e-4 --tol 0.15 --window 0.2 --dp 0.0125 --size 0.1,0.05,0.025
-         --compare ${SPHDEM_SCENE_OUT}/scene_bodies_submerged_flat/box)
+         --side-tol 0.03 --compare ${SPHDEM_SCENE_OUT}/scene_bodies_submerged_flat/box)
 set_tests_properties(scene_bodies_submerged_flat_check PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged_flat TIMEOUT 60)
 
 # Bad body options on 2 ranks (tests/check_fails.py: non-zero exit, the message on the ranks, no hang).
@@ -114,7 +114,7 @@ sphdem_scene_bad(body_outside_tank "Body 0 .*-body0_position.* reaches .* into t
 sphdem_scene_bad(boundary_rule "Unknown option foo for -sph_boundary_bodies" ${tiny} -sph_boundary_bodies foo)
 # An effect's option in a scene that has nothing for it to act on: an error naming it.
 sphdem_scene_bad(effect_no_water "Option -sph_nu was given, but this scene has nothing for it to act on: it needs water" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_nu 1e-6)
-sphdem_scene_bad(effect_no_boundary "Option -sph_boundary_tension was given, but this scene has nothing for it to act on: it needs water and a tank, obstacles or bodies" -options_file ${SPHDEM_SCENES}/stability_empty_rank.opts -out_none -ts_max_steps 1 -sph_boundary_tension false)
+sphdem_scene_bad(effect_no_boundary "Option -sph_boundary_walls was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${SPHDEM_SCENES}/stability_empty_rank.opts -out_none -ts_max_steps 1 -sph_boundary_walls dynamic)
 sphdem_scene_bad(effect_no_wall "Option -sph_wall_repulsion was given, but this scene has nothing for it to act on: it needs water and a tank or obstacles" -options_file ${SPHDEM_EXAMPLES}/sphere_drop/sphere_drop.opts -out_none -sph_wall_repulsion 0.1)
 sphdem_scene_bad(wall_repulsion_range "-sph_wall_repulsion must be in \\[0, 10\\], got 20" ${tiny} -sph_wall_repulsion 20)
 sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
@@ -122,15 +122,20 @@ sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny
 sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
 
 # Only the effects a scene calls for run: check_log_events.py reads each PETSc log event's call
-# count from -log_view (an unregistered event name is an error), so it sees which physics ran. Water without bodies: no boundary extrapolation,
-# repulsion, body motion, coupling or contact. The sphere drop, no water, started 2 mm above the
+# count from -log_view (an unregistered event name is an error), so it sees which physics ran. Water
+# without bodies, on the default scheme: the walls' density from the water (mdbc) with the
+# water-wall repulsion they bring, and the shifting; no body repulsion, body motion, coupling or
+# contact; on the paper's scheme none of the first three (its walls integrate their density and
+# need no repulsion, it has no shifting). The sphere drop, no water, started 2 mm above the
 # floor and run for 0.05 s (1 bounce): bodies and contact, no SPH sweep and nothing of the water's. A body held in
 # water, out of reach of the walls: extrapolation, repulsion and the fluid force, no contact; with
 # -sph_body_repulsion 0 the repulsion is never called.
 set(chk_ev ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_events.py)
 set(body_ev SphBodyMotion,SphBodyReduce)
-add_test(NAME effects_water_only COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate --off SphBoundaryPres,SphBodyRepulsion,SphWallRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
+add_test(NAME effects_water_only COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate,SphBoundaryPres,SphShifting,SphWallRepulsion --off SphBodyRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view)
+add_test(NAME effects_water_only_paper COMMAND ${chk_ev} --on SphFluidPairs,SphHaloUpdate --off SphBoundaryPres,SphShifting,SphBodyRepulsion,SphWallRepulsion,${body_ev},SphBodyFluidForce,SphContactSearch,SphContactLaw --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view -sph_scheme paper)
 # Extrapolated walls bring the water-wall repulsion; -sph_wall_repulsion 0 takes it out again.
 add_test(NAME effects_wall_repulsion COMMAND ${chk_ev} --on SphFluidPairs,SphBoundaryPres,SphWallRepulsion --off SphBodyRepulsion,${body_ev} --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -log_view -sph_boundary_walls extrapolated)
@@ -142,7 +147,7 @@ add_test(NAME effects_body_in_water COMMAND ${chk_ev} --on SphFluidPairs,SphBoun
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view)
 add_test(NAME effects_repulsion_off COMMAND ${chk_ev} --on SphBoundaryPres,SphBodyFluidForce --off SphBodyRepulsion --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_steps 20 -out_none -log_view -sph_body_repulsion 0)
-set_tests_properties(effects_water_only effects_wall_repulsion effects_wall_repulsion_off effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
+set_tests_properties(effects_water_only effects_water_only_paper effects_wall_repulsion effects_wall_repulsion_off effects_dem_only effects_body_in_water effects_repulsion_off PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
 sphdem_scene_bad(contact_bodies_one_body "-contact_bodies.*two or more bodies" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -contact_bodies spheres)
 # The same flush stack with the paper's sphere pairs: the coincident surface spheres give no normal,
 # an error that says why and what to do, on every rank.

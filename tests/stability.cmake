@@ -60,20 +60,21 @@ sphdem_scene_clean(stability_tank_rest)
 sphdem_stability(tank_rest 2 900)
 sphdem_stability_check(tank_rest_check scene_stability_tank_rest ${stab} tank_rest ${sd}/scene_stability_tank_rest/np2 --depth 0.05 --dp 0.01)
 
-# Violent dam break, 0.6 s: finite; no water centre more than dp/2 beyond a wall (measured 0.19 dp);
-# density in [0.9, 1.2] rho0 (measured [0.977, 1.022]); energy never above its start by more than 1 %
-# of what the collapse can release (measured 0.4 %, in the first steps); the surge reached the far
-# wall and ran up it.
+# Violent dam break, 0.6 s: finite; no water centre more than dp/2 beyond a wall; density in
+# [0.9, 1.2] rho0; energy never above its start by more than 1 % of what the collapse can release;
+# the surge reached the far wall and ran up it. On the default scheme the mdbc walls take the
+# water's own pressure, and the water-wall repulsion they bring (boundary.h) is what stops the
+# thin run-up jet: without it (-sph_wall_repulsion 0) water goes 8 dp through the far wall.
 sphdem_scene_clean(stability_dam_break)
 sphdem_stability(dam_break 2 900)
 sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/np2 --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01)
-# The walls' continuity (eq. 4) integrates to their water neighbours' kernel sum, so a wall particle
-# the surge reached and left is back at rho0, if the water moves with the velocity in eq. 4: with
-# -sph_xsph_eps 0 the wall particles that started dry, had water within 2h and have none at 0.6 s
-# hold at most 0.05 rho0 g dp (measured 0.016 Pa, 1.6e-4 of it, on 272 particles). With the
-# paper's XSPH (eq. 7: the water moves with v plus a correction eq. 4 does not see) they keep up to
-# 1.7 kPa (the run above): the walls' ratchet (doc/validation.md).
-sphdem_scene_run(stability_dam_break noxsph 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_xsph_eps 0)
+# The dynamic walls' continuity (eq. 4) integrates to their water neighbours' kernel sum, so a wall
+# particle the surge reached and left is back at rho0, if the water moves with the velocity in
+# eq. 4: with -sph_boundary_walls dynamic -sph_xsph_eps 0 the wall particles that started dry, had
+# water within 2h and have none at 0.6 s hold at most 0.05 rho0 g dp. With the paper's XSPH (eq. 7:
+# the water moves with v plus a correction eq. 4 does not see) they keep a pressure: the dynamic
+# walls' ratchet (doc/validation.md).
+sphdem_scene_run(stability_dam_break noxsph 2 900 -options_file ${SPHDEM_SCENES}/stability_dam_break.opts -sph_boundary_walls dynamic -sph_xsph_eps 0)
 set_tests_properties(scene_stability_dam_break_noxsph PROPERTIES LABELS stability)
 sphdem_stability_check(dam_break_walls_forget scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/noxsph --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01 --dry-wall-p 0.05)
 # The same dam break with the extrapolated walls (Adami; -sph_boundary_walls extrapolated), which
@@ -141,8 +142,9 @@ sphdem_stability_check(empty_rank_agree scene_stability_empty_rank ${CMAKE_CURRE
 
 # A body on every rank: in every file of the 2- and 3-rank runs its surface particles lie on every
 # rank; its trajectory (centre, velocity, angular velocity) is the 1-rank one within 1e-8 of each
-# column's scale (measured 8.7e-12 on 2 ranks, 1.9e-11 on 3, over the 750 fixed steps with the fall
-# onto the floor: summation order only).
+# column's scale, 1e-7 (measured 2.6e-8 on 2 and 3 ranks over the 750 fixed steps with the fall onto
+# the floor: summation order only; the mdbc ghost-node sums run in the cells' storage order, which
+# the decomposition changes).
 sphdem_scene_clean(stability_body_all_ranks)
 foreach(np 1 2 3)
   sphdem_stability(body_all_ranks ${np} 300)
@@ -150,7 +152,7 @@ endforeach()
 set(bar ${sd}/scene_stability_body_all_ranks)
 sphdem_stability_check(body_all_ranks_check scene_stability_body_all_ranks ${stab} body_all_ranks ${bar}/np2 ${bar}/np3 --np 2,3)
 foreach(np 2 3)
-  sphdem_stability_check(body_all_ranks_agree_np${np} scene_stability_body_all_ranks ${chk_bodies} agree ${bar}/np1 ${bar}/np${np} --rtol 1e-8)
+  sphdem_stability_check(body_all_ranks_agree_np${np} scene_stability_body_all_ranks ${chk_bodies} agree ${bar}/np1 ${bar}/np${np} --rtol 1e-7)
 endforeach()
 
 # A body in free flight with no water and nothing in reach: the adaptive step is still bounded (by

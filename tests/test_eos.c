@@ -4,8 +4,7 @@
    - Tait (eq. 6): p(rho0) = 0 and p(rho) = B ((rho/rho0)^7 - 1) against pow() within 1e-12 relative;
    - hydrostatic (eq. 16): p(rho_h(d)) = rho0 g d within 1e-9 relative for d in (0, 0.5] m, and
      rho_h(d) = rho0 for d <= 0;
-   the same with gamma = 1.4 (the generic pow() branch of SphFluidPressure) and an explicit -sph_c0;
-   -sph_pressure_min 0 and -500: p = max(Tait, bound). */
+   the same with gamma = 1.4 (the generic pow() branch of SphFluidPressure) and an explicit -sph_c0. */
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
 #include <math.h>
@@ -18,7 +17,11 @@ static PetscErrorCode Check(const char *what, PetscReal c0_expect)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, PETSC_COMM_WORLD));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, PETSC_COMM_WORLD));
+    PetscCall(SphFluidSetFromOptions(&fl, &sc, PETSC_COMM_WORLD));
+  }
   PetscCall(SphFluidSetUp(&fl, dp, H, g, PETSC_TRUE));
   c0 = c0_expect > 0 ? c0_expect : 10.0 * 2.0 * sqrt(9.81 * H);
   B  = c0 * c0 * fl.rho0 / fl.gamma;
@@ -53,30 +56,6 @@ static PetscErrorCode Check(const char *what, PetscReal c0_expect)
   PetscFunctionReturn(0);
 }
 
-/* -sph_pressure_min P: the pressure is max(Tait, P), Tait itself above it. */
-static PetscErrorCode CheckPressureMin(PetscReal pmin)
-{
-  SphFluid        fl;
-  const PetscReal g[3]  = {0, 0, -9.81};
-  PetscInt        nclip = 0;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, PETSC_COMM_WORLD));
-  PetscCall(SphFluidSetUp(&fl, 0.01, 0.5, g, PETSC_TRUE));
-  PetscCheck(fl.pclip && fl.pmin == pmin, PETSC_COMM_SELF, PETSC_ERR_PLIB, "-sph_pressure_min %g not taken (set %d, value %g)", (double)pmin, (int)fl.pclip, (double)fl.pmin);
-  for (PetscInt i = 0; i <= 200; i++) {
-    const PetscReal rho = fl.rho0 * (0.9 + 0.001 * i), tait = fl.B * (pow(rho / fl.rho0, fl.gamma) - 1.0), p = SphFluidPressure(&fl, rho);
-    const PetscReal ref = PetscMax(tait, pmin);
-    PetscCheck(PetscAbsReal(p - ref) <= 1e-12 * fl.B, PETSC_COMM_SELF, PETSC_ERR_PLIB, "-sph_pressure_min %g: p(%.4f) = %.15g Pa, expected max(Tait %.15g, %g)", (double)pmin, (double)rho, (double)p, (double)tait, (double)pmin);
-    nclip += tait < pmin;
-  }
-  PetscCheck(nclip > 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "-sph_pressure_min %g: no density of the test is below the bound", (double)pmin);
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  -sph_pressure_min %g: p = max(Tait, %g Pa) over rho/rho0 in [0.9, 1.1] (%d of 201 densities cut)\n", (double)pmin, (double)pmin, (int)nclip));
-  PetscCall(SphFluidDestroy(&fl));
-  PetscFunctionReturn(0);
-}
-
 /* No depth and no gravity: the sound speed cannot be derived and SphFluidSetUp must say so. */
 static PetscErrorCode CheckNoSoundSpeed(void)
 {
@@ -86,7 +65,11 @@ static PetscErrorCode CheckNoSoundSpeed(void)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, PETSC_COMM_WORLD));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, PETSC_COMM_WORLD));
+    PetscCall(SphFluidSetFromOptions(&fl, &sc, PETSC_COMM_WORLD));
+  }
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   ierr = SphFluidSetUp(&fl, 0.01, 0.0, g, PETSC_TRUE);
   PetscCall(PetscPopErrorHandler());
@@ -106,11 +89,6 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsClearValue(NULL, "-sph_gamma"));
   PetscCall(PetscOptionsClearValue(NULL, "-sph_c0"));
   PetscCall(CheckNoSoundSpeed());
-  PetscCall(PetscOptionsSetValue(NULL, "-sph_pressure_min", "0"));
-  PetscCall(CheckPressureMin(0.0));
-  PetscCall(PetscOptionsSetValue(NULL, "-sph_pressure_min", "-500"));
-  PetscCall(CheckPressureMin(-500.0));
-  PetscCall(PetscOptionsClearValue(NULL, "-sph_pressure_min"));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "test_eos: all checks passed\n"));
   PetscCall(PetscFinalize());
   return 0;

@@ -125,7 +125,11 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
 
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, comm));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, comm));
+    PetscCall(SphFluidSetFromOptions(&fl, &sc, comm));
+  }
   PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
   PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));

@@ -264,7 +264,11 @@ int main(int argc, char **argv)
     return 0;
   }
 
-  PetscCall(SphFluidSetFromOptions(&c.fl, c.comm));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, c.comm));
+    PetscCall(SphFluidSetFromOptions(&c.fl, &sc, c.comm));
+  }
   PetscCall(SphFluidSetUp(&c.fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(SphGridSetFromOptions(&c.grid, PETSC_COMM_WORLD));
   PetscCall(SphGridSetUp(&c.grid, c.comm, c.lo, c.hi, c.fl.kernel.support));

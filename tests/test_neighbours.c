@@ -4,8 +4,8 @@
    A few thousand particles at deterministic pseudo-random positions in a box (the same set on every
    rank count: every rank generates all of them and keeps id % size == rank), about 15 % fixed and
    3 % moving boundary particles, densities within 1 % of rho0, 40 % of them below it (so that their
-   pressure, the equation of state's, is negative and -sph_boundary_tension false, which bounds
-   p/rho^2 below by 0 in pairs of a fluid and a boundary particle, has pairs to act on), masses of
+   pressure, the equation of state's, is negative: water in tension pulls on boundary particles,
+   and the sweep must keep the sign in pairs of a fluid and a boundary particle), masses of
    about rho0 times the box's volume per particle (half of them equal; so that the kernel's weights
    m_j/rho_j W_ij sum to about 1, as in a fluid, which the fixed-point XSPH sums assume), and
    velocity v = x. The step is set up as SphTSSolve does it: SphDomainUpdate, SphParticlesGetFields,
@@ -13,8 +13,6 @@
    viscosity and density diffusion off and XSPH on (eps = 0.5), so that
      drho_i = sum_j m_j (x_i - x_j).(v_i - v_j) F(r_ij),
      acc_i  = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) (x_i - x_j) F(r_ij)
-   (with -sph_boundary_tension false: each p/rho^2 of a fluid-boundary pair taken as max(., 0); with
-   -sph_boundary_tension_max T: as max(p, -T B)/rho^2),
    summed over every j within 2h except when neither i nor j is fluid, and for fluid i (eq. 7)
      xsph_i = eps sum_j m_j 2 / (rho_i + rho_j) (v_j - v_i) W(r_ij) over fluid j. Every particle is gathered to
    every rank (MPI_Allgatherv) and these sums are computed brute force, O(N^2), for the owned
@@ -27,8 +25,8 @@
    must equal the brute-force count: pairs of two particles of one rank once, pairs across ranks
    twice (each rank sees the pair with its own particle). The acoustic statistic mumax =
    max h |v_ij.x_ij| / (r^2 + eta^2) must match too.
-   Options: -n (particles, default 3000), -sph_kernel, -sph_boundary_tension and
-   -sph_boundary_tension_max (as the solver; the densities reach p = -0.055 B). */
+   Options: -n (particles, default 3000), -sph_kernel (as the solver; the densities reach
+   p = -0.055 B). */
 #include <sphdem/domain.h>
 #include <sphdem/fluid.h>
 #include <sphdem/log.h>
@@ -79,7 +77,11 @@ int main(int argc, char **argv)
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
 
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, comm));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, comm));
+    PetscCall(SphFluidSetFromOptions(&fl, &sc, comm));
+  }
   fl.nu    = 0;
   fl.alpha = 0;
   fl.eps   = 0.5;
@@ -119,11 +121,8 @@ int main(int argc, char **argv)
         const PetscReal vdr   = (G.v[3 * a] - G.v[3 * b]) * dx + (G.v[3 * a + 1] - G.v[3 * b + 1]) * dy + (G.v[3 * a + 2] - G.v[3 * b + 2]) * dz;
         const PetscReal Pb    = (float)(SphFluidPressure(&fl, G.rho[b]) * (1.0 / G.rho[b]) * (1.0 / G.rho[b]));
         const PetscBool mixed = (PetscBool)(G.kind[a] != SPH_KIND_FLUID || G.kind[b] != SPH_KIND_FLUID);
-        /* the bound -btmax B on each side's p, divided by rho^2 with 1/rho in single precision as the sweep has it */
-        const PetscReal ira = (float)(1.0 / G.rho[a]), irb = (float)(1.0 / G.rho[b]), pt = fl.btmax > 0 ? -fl.btmax * fl.B : 0.0;
-        const PetscReal ca = pt * ira * ira, cb = pt * irb * irb;
-        const PetscReal pij = (mixed && fl.btmax >= 0) ? PetscMax(Pa, ca) + PetscMax(Pb, cb) : Pa + Pb;
-        if (mixed && (Pa < ca || Pb < cb)) loc[5] += 1; /* pairs where the options matter (in tension, beyond the bound where given) */
+        const PetscReal pij   = Pa + Pb;
+        if (mixed && (Pa < 0 || Pb < 0)) loc[5] += 1; /* fluid-boundary pairs in tension */
         dr[i] += G.m[b] * vdr * F;
         ac[3 * i] -= G.m[b] * pij * dx * F;
         ac[3 * i + 1] -= G.m[b] * pij * dy * F;
@@ -187,12 +186,12 @@ int main(int argc, char **argv)
   PetscCheck(pg[0] == pg[1], comm, PETSC_ERR_PLIB, "Pair count: the sweeps found %.0f pairs over all ranks, brute force %.0f (same-rank pairs once, cross-rank pairs twice)", pg[0], pg[1]);
   PetscCheck(PetscAbsReal(fl.mumax - mumax_bf) <= 1e-12 * mumax_bf, PETSC_COMM_SELF, PETSC_ERR_PLIB, "[%d] mumax = %.15g, brute force %.15g", rank, (double)fl.mumax, (double)mumax_bf);
   PetscCheck(pg[1] > 20.0 * N, comm, PETSC_ERR_PLIB, "Only %.0f pairs: the test set-up is too sparse to mean anything", pg[1]);
-  PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension (beyond -sph_boundary_tension_max where given): the bound is not tested", pg[3], pg[1]);
+  PetscCheck(pg[3] > 0.1 * pg[1], comm, PETSC_ERR_PLIB, "Only %.0f of %.0f pairs are fluid-boundary pairs in tension: their sign is not tested", pg[3], pg[1]);
   PetscCall(PetscPrintf(comm,
-                        "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension, boundary tension %s), %.0f ghosts; max error drho %.2e, "
-                                                                                 "acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.3f quanta per term (%.3g m/s, largest correction %.4g m/s), tolerance 0.5; mumax %.6g\n",
-                        size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], fl.btmax < 0 ? "unbounded" : (fl.btmax == 0 ? "off" : "bounded"), pg[2], (double)glob[1], (double)glob[2], (double)loc[3],
-                        (double)loc[4], (double)glob[6], (double)fl.xsph_unit, (double)loc[7], (double)mumax_glob));
+                        "test_neighbours: %d rank(s), %s kernel, %" PetscInt_FMT " particles (%d cells), %.0f pairs within 2h found by the sweeps = brute force (%.0f fluid-boundary in tension), %.0f ghosts; max error drho %.2e, "
+                        "acc %.2e of the largest values (%.4g, %.4g), tolerance 1e-10; xsph %.3f quanta per term (%.3g m/s, largest correction %.4g m/s), tolerance 0.5; mumax %.6g\n",
+                        size, SphKernelTypes[fl.ktype], N, (int)(grid.n[0] * grid.n[1] * grid.n[2]), pg[0], pg[3], pg[2], (double)glob[1], (double)glob[2], (double)loc[3], (double)loc[4], (double)glob[6], (double)fl.xsph_unit, (double)loc[7],
+                        (double)mumax_glob));
   PetscCall(TestGlobalFree(&G));
   {
     /* Equal masses (as every water particle in a scene): a pair's two XSPH integers are opposite,

@@ -1,4 +1,5 @@
-/* Particle shifting (shifting.h), through the step's set-up (domain update, halo), on 1, 2 and 3 ranks.
+/* Particle shifting (shifting.h), through the step's set-up (domain update, halo) and the pair sweep
+   that sums its gradients (fluid.h), on 1, 2 and 3 ranks.
    1. Brute force: a few thousand particles at pseudo-random positions (about 18 % boundary), v = x;
       every owned water particle's displacement and divergence of position must equal the O(N^2)
       sums over all particles within 1e-10 of the largest, and the particles taken for the free
@@ -13,7 +14,8 @@
 #include <sphdem/log.h>
 #include "testutil.h"
 
-static PetscErrorCode Evaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, SphPartition *part, SphHalo *halo, SphShifting *sh, SphFields *f, PetscReal dt)
+/* The step's set-up, then the midpoint sweep with the shifting sums, then the displacements. */
+static PetscErrorCode Evaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, SphPartition *part, SphHalo *halo, SphFluid *fl, SphShifting *sh, SphFields *f, PetscReal dt)
 {
   SphPairSet set[2];
 
@@ -22,9 +24,12 @@ static PetscErrorCode Evaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, 
   PetscCall(SphDomainUpdate(dom, ps, grid, part, halo, 0));
   PetscCall(SphParticlesGetFields(ps, f));
   PetscCall(SphHaloUpdate(halo, f));
-  set[0] = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
-  set[1] = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
-  PetscCall(SphShiftingCompute(sh, grid, set, f, dt));
+  set[0]         = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
+  set[1]         = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
+  fl->shift_sums = PETSC_TRUE;
+  PetscCall(SphFluidComputeRates(fl, grid, set, PETSC_FALSE));
+  fl->shift_sums = PETSC_FALSE;
+  PetscCall(SphShiftingCompute(sh, f, fl->shift, dt));
   PetscFunctionReturn(0);
 }
 
@@ -97,10 +102,18 @@ int main(int argc, char **argv)
   PetscCall(SphLogRegister());
   comm = PETSC_COMM_WORLD;
   PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  PetscCall(SphFluidSetFromOptions(&fl, comm));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, comm));
+    PetscCall(SphFluidSetFromOptions(&fl, &sc, comm));
+  }
   PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
   PetscCall(PetscOptionsSetValue(NULL, "-sph_shifting", "true"));
-  PetscCall(SphShiftingSetFromOptions(&sh, comm));
+  {
+    SphScheme sc;
+    PetscCall(SphSchemeSetFromOptions(&sc, comm));
+    PetscCall(SphShiftingSetFromOptions(&sh, &sc, comm));
+  }
   PetscCall(SphShiftingSetUp(&sh, &fl));
   PetscCheck(sh.active, comm, PETSC_ERR_PLIB, "-sph_shifting did not turn shifting on");
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
@@ -115,7 +128,7 @@ int main(int argc, char **argv)
     f.rho[k] = fl.rho0 * (1.0 + 0.01 * (2.0 * TestUniform(i, 4) - 1));
     f.m[k]   = fl.rho0 * 0.216 / N * (1.0 + 0.2 * TestUniform(i, 5));
   }
-  PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &sh, &f, dt));
+  PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &sh, &f, dt));
   PetscCall(TestGatherAll(comm, &f, N, &G));
   for (PetscInt k = 0; k < f.n; k++) {
     const PetscReal *xa = &f.x[3 * k], *va = &f.v[3 * k];
@@ -124,7 +137,8 @@ int main(int argc, char **argv)
     for (PetscInt b = 0; b < G.N; b++) {
       const PetscReal r[3] = {xa[0] - G.x[3 * b], xa[1] - G.x[3 * b + 1], xa[2] - G.x[3 * b + 2]}, r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       if (r2 >= fl.kernel.support * fl.kernel.support || r2 == 0) continue;
-      const PetscReal VF = G.m[b] / G.rho[b] * SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
+      /* V = m / rho with 1 / rho in single precision, as the sweep holds it (fluid.h) */
+      const PetscReal VF = G.m[b] * (PetscReal)(float)(1.0 / G.rho[b]) * SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
       for (int e = 0; e < 3; e++) gc[e] += VF * r[e];
       div -= VF * r2;
     }
@@ -153,7 +167,7 @@ int main(int argc, char **argv)
   PetscCall(SphParticlesRestoreFields(&ps, &f));
   PetscCall(Lattice(&ps, &fl, nl, dp, lo, 0.0));
   PetscCall(SphParticlesGetFields(&ps, &f));
-  PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &sh, &f, dt));
+  PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &sh, &f, dt));
   {
     PetscReal in = 0, tang = 0, mass = 0;
     PetscInt  nout = 0, nouter_missed = 0, ninner_flagged = 0;
@@ -178,7 +192,8 @@ int main(int argc, char **argv)
       for (PetscInt b = 0; b < G.N; b++) {
         const PetscReal r[3] = {f.x[3 * i] - G.x[3 * b], f.x[3 * i + 1] - G.x[3 * b + 1], f.x[3 * i + 2] - G.x[3 * b + 2]}, r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         if (r2 >= fl.kernel.support * fl.kernel.support || r2 == 0) continue;
-        const PetscReal VF = G.m[b] / G.rho[b] * SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
+        /* V = m / rho with 1 / rho in single precision, as the sweep holds it (fluid.h) */
+        const PetscReal VF = G.m[b] * (PetscReal)(float)(1.0 / G.rho[b]) * SphKernelF(&fl.kernel, fl.ktype, PetscSqrtReal(r2));
         for (int e = 0; e < 3; e++) gc[e] += VF * r[e];
       }
       {
@@ -208,11 +223,11 @@ int main(int argc, char **argv)
     const PetscReal inset = fl.kernel.support + 0.5 * dp;
     PetscReal       rms0, rms, xlo = PETSC_MAX_REAL, xhi = -PETSC_MAX_REAL;
     s = sh.coef * fl.h * dt; /* |v| = 1 */
-    PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &sh, &f, dt));
+    PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &sh, &f, dt));
     PetscCall(Disorder(comm, &sh, &f, s, lo, hi, inset, &rms0));
     for (int it = 0; it < 40; it++) {
       for (PetscInt k = 0; k < 3 * f.n; k++) f.x[k] += sh.dr[k];
-      PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &sh, &f, dt));
+      PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &sh, &f, dt));
     }
     PetscCall(Disorder(comm, &sh, &f, s, lo, hi, inset, &rms));
     for (PetscInt i = 0; i < f.n; i++)

@@ -7,8 +7,6 @@ sphdem_c_test(neighbours_np1 test_neighbours.c 1)
 sphdem_c_test(neighbours_np2 test_neighbours.c 2)
 sphdem_c_test(neighbours_np3 test_neighbours.c 3)
 sphdem_c_test(neighbours_cubic_np3 test_neighbours.c 3 -sph_kernel cubic)
-sphdem_c_test(neighbours_no_boundary_tension_np2 test_neighbours.c 2 -sph_boundary_tension false)
-sphdem_c_test(neighbours_boundary_tension_max_np3 test_neighbours.c 3 -sph_boundary_tension_max 0.02)
 # Ghost layer: completeness within 2h, the exact ghost set, exact values, refresh, several sources.
 sphdem_c_test(halo_np2 test_halo.c 2)
 sphdem_c_test(halo_np3 test_halo.c 3)

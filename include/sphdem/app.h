@@ -23,6 +23,7 @@ typedef struct _n_SphSim {
   MPI_Comm       comm;
   PetscMPIInt    rank, size;
   SphScene       scene;
+  SphScheme      scheme;
   SphFluid       fluid;
   SphShifting    shifting;
   SphParticles   ps;

@@ -13,10 +13,8 @@
      angular acceleration (A + alpha x r, known only from the evaluation before) are added with
      -sph_boundary_body_acceleration (off by default: the lagged term feeds the body's acceleration
      back into its force, with a gain of about rho A_face d / M, unstable for light bodies).
-   Alongside the rules: the water's XSPH velocity in the continuity of boundary particles that
-   integrate it (-sph_boundary_xsph, SphBoundaryXSPHContinuity), the relaxation of such walls to their
-   hydrostatic density (-sph_boundary_relax_time, eq. 16), and the short-range repulsions that keep
-   water out of bodies and walls (SphBoundaryRepel, SphBoundaryRepelWalls). */
+   Alongside the rules: the short-range repulsions that keep water out of bodies and walls
+   (SphBoundaryRepel, SphBoundaryRepelWalls). */
 #include <sphdem/fluid.h>
 #include <sphdem/grid.h>
 #include <sphdem/particles.h>
@@ -53,17 +51,9 @@ struct _SphBoundary {
   MPI_Comm comm;
   void    *ctx; /* a rule's own scratch (NULL if none), freed by ctx_destroy */
   PetscErrorCode (*ctx_destroy)(void **ctx);
-  const SphBoundaryRuleOps *walls;   /* -sph_boundary_walls: fixed boundary particles (tank, obstacles) */
-  const SphBoundaryRuleOps *bodies;  /* -sph_boundary_bodies: the boundary layers of bodies */
-  PetscBool                 xsph;    /* -sph_boundary_xsph: the water's XSPH velocity in the dynamic boundary's continuity */
-  PetscBool                 xsph_on; /* ... and it runs: water with XSPH and some dynamic boundary */
-  /* the XSPH pass's scratch: the water of one cell's 27 neighbours, single-precision coordinates
-     for the filter and (set, index) of each, and the filter's mask and list */
-  float    *cx, *cy, *cz;
-  PetscInt *cj, *cl;
-  int      *cset, *cmk;
-  PetscInt  ccap;
-  PetscBool computed[4]; /* per SphKind: density set by its rule's Compute (else continuity) */
+  const SphBoundaryRuleOps *walls;       /* -sph_boundary_walls: fixed boundary particles (tank, obstacles) */
+  const SphBoundaryRuleOps *bodies;      /* -sph_boundary_bodies: the boundary layers of bodies */
+  PetscBool                 computed[4]; /* per SphKind: density set by its rule's Compute (else continuity) */
   /* A rule with wetting: the mass with which each owned particle acts on the water (its own, times
      the wetness 0..1 of a boundary particle: 0 where it mirrors no water), set by
      SphBoundaryComputeDensity and its rule, and the ghosts' copies, which the caller fetches
@@ -89,11 +79,9 @@ struct _SphBoundary {
   PetscInt   ntank;                               /* 5 if the first boxes are the tank's, else 0 */
   PetscReal  wet[6];                              /* with a tank: the water's box inside it, lo[3], hi[3] [m] */
   PetscBool  wetface[6 * SPH_BOUNDARY_MAX_WALLS]; /* per box, faces lo x, y, z, hi x, y, z: water can touch it */
-  PetscReal  relax_time;                          /* -sph_boundary_relax_time: dynamic walls without the ratchet, relaxing over this time [s] (0: the paper's) */
-  PetscBool  relax;                               /* ... and it runs: water, fixed walls whose rule integrates density */
 };
 
-PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, const SphScheme *, MPI_Comm);
 /* has_fluid: the scene holds water (nothing to extrapolate otherwise); has_walls: a tank or
    obstacles; nb: bodies; fl: the fluid (set up: dp and c0 scale the repulsion, eps > 0 is XSPH). */
 PETSC_EXTERN PetscErrorCode SphBoundarySetUp(SphBoundary *, PetscBool has_fluid, PetscBool has_walls, PetscInt nb, const PetscReal g[3], const SphFluid *fl);
@@ -142,11 +130,6 @@ PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, con
    doc/validation.md); the dynamic walls' continuity builds their pressure up as water approaches
    instead. Nothing on the walls (they are fixed); needs no ghost. */
 PETSC_EXTERN PetscErrorCode SphBoundaryRepelWalls(SphBoundary *, const SphGrid *, const SphPairSet *own, PetscReal *acc);
-/* Adds to drho (the owned particles' density rates, indexed as set[0]) the water's XSPH velocity
-   term of each owned dynamic boundary particle's continuity, -sum_j m_j dv_j . grad_b W_bj, from
-   the corrections of the owned water (the sweep's, fl->xsph[0]) and of the ghosts (fl->gxs, which
-   the caller broadcasts: SphFluidReserveGhostXSPH). */
-PETSC_EXTERN PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *, const SphFluid *, const SphGrid *, const SphPairSet set[2], PetscReal *drho);
 /* Does a particle of this kind integrate continuity (the fluid; a boundary whose rule does)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {

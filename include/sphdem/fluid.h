@@ -7,9 +7,7 @@
 #include <stdint.h>
 #include <sphdem/kernel.h>
 #include <sphdem/grid.h>
-
-typedef enum { SPH_DIFFUSION_NONE = 0, SPH_DIFFUSION_MOLTENI = 1, SPH_DIFFUSION_FOURTAKAS = 2 } SphDiffusionType;
-PETSC_EXTERN const char *const SphDiffusionTypes[];
+#include <sphdem/scheme.h>
 
 /* One set of particles seen by the pair sweep (set 0: owned, set 1: ghosts). */
 typedef struct {
@@ -28,25 +26,16 @@ typedef struct {
   PetscReal        c0;          /* -sph_c0, or c0_factor * vref */
   PetscReal        vref;        /* -sph_vref: reference speed (default 2 sqrt(g H)) */
   PetscReal        c0_factor;   /* -sph_c0_factor */
+  SphSchemeType    scheme;      /* -sph_scheme: the scheme its numerics defaults came from */
   PetscReal        nu;          /* -sph_nu: kinematic viscosity (laminar term) */
   PetscReal        alpha;       /* -sph_visc_alpha: Monaghan artificial viscosity */
   PetscReal        eps;         /* -sph_xsph_eps */
   SphDiffusionType dd;          /* -sph_density_diffusion */
   PetscReal        delta;       /* -sph_delta */
-  PetscBool        pclip;       /* -sph_pressure_min given: the Tait pressure is bounded below */
-  PetscReal        pmin;        /* -sph_pressure_min [Pa], <= 0 */
-  PetscBool        btension;    /* -sph_boundary_tension: water in tension pulls on wall and body particles */
-  PetscReal        btmax;       /* -sph_boundary_tension_max: at most this tension, / B, in a water-boundary pair
-                              (< 0: not given, no bound; -sph_boundary_tension false sets 0) */
   PetscReal        g[3];        /* gravity, from the scene */
   PetscReal        speed_bound; /* the water's speeds stay below speed_bound c0 (the time loop's guard; default 1) */
-  PetscBool        xsph_cont;   /* -sph_xsph_continuity: the water's continuity (eq. 4) with the XSPH velocity it moves with */
   /* derived */
-  PetscBool active;       /* the scene holds water */
-  PetscBool wall_pmin0;   /* fixed walls' pressure bounded below at 0 in the sweep (-sph_boundary_relax_time, boundary.h) */
-  PetscBool xsph_cont_on; /* -sph_xsph_continuity with water: the second pass runs */
-  int32_t  *gxs;          /* the ghosts' XSPH corrections for that pass (halo broadcast) */
-  PetscInt  gxscap;
+  PetscBool active; /* the scene holds water */
   PetscReal dp, h, B, eta2, gmag;
   SphKernel kernel;
   /* rates of the owned particles (set 0): acceleration (without gravity), density rate, XSPH
@@ -60,6 +49,14 @@ typedef struct {
   int32_t   *xsph[2];
   PetscReal *gscr;
   int32_t   *gxscr;
+  /* the particle shifting sums of the owned particles, [4 n]: grad C (3) and div r (shifting.h),
+     from the sweep of a step's midpoint evaluation where the caller sets shift_sums. Summed as
+     integers in units of shift_unit (grad C [1/m], div r [-]), exact and so independent of the
+     pairs' order (as XSPH), then given in double in shift. */
+  PetscBool  shift_sums;
+  PetscReal *shift, shift_unit[2];
+  int64_t   *shiftq, *gshscr;
+  PetscInt   shcap;
   PetscReal  xsph_q, xsph_unit; /* quanta per m/s (a power of 2) and its inverse */
   /* p / rho^2 and 1 / rho, per sweep, in single precision: inputs of the pair terms (evaluated in
      double), rounded alike on a particle's owner and on every rank that holds it as a ghost */
@@ -78,7 +75,7 @@ typedef struct {
   PetscLogDouble npairs_total;
 } SphFluid;
 
-PETSC_EXTERN PetscErrorCode SphFluidSetFromOptions(SphFluid *, MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphFluidSetFromOptions(SphFluid *, const SphScheme *, MPI_Comm);
 /* dp: particle spacing, depth: the deepest water column (for the default sound speed), g: gravity;
    active: the scene holds water (else only the kernel, which sizes the cells, is set up). */
 PETSC_EXTERN PetscErrorCode SphFluidSetUp(SphFluid *, PetscReal dp, PetscReal depth, const PetscReal g[3], PetscBool active);
@@ -89,16 +86,7 @@ PETSC_EXTERN PetscErrorCode SphFluidReserve(SphFluid *, PetscInt s, PetscInt n);
 /* The pair sweep: rates of every particle of set 0 from all its neighbours in sets 0 and 1.
    track_mu: also find max |mu| for the acoustic time-step limit (needed once per step). */
 PETSC_EXTERN PetscErrorCode SphFluidComputeRates(SphFluid *, const SphGrid *, const SphPairSet set[2], PetscBool track_mu);
-/* -sph_xsph_continuity, after the sweep: adds to each owned water particle's density rate the part
-   of eq. 4 that its and its water neighbours' XSPH corrections make,
-   sum_j m_j (dv_i - dv_j) . grad_i W_ij (dv = 0 for boundary particles), so that its density sees
-   the velocity it moves with. Room for the ghosts' corrections (ng of them) first, in fl->gxs,
-   which the caller fills by a halo broadcast of fl->xsph[0]. */
-PETSC_EXTERN PetscErrorCode SphFluidReserveGhostXSPH(SphFluid *, PetscInt ng);
-PETSC_EXTERN PetscErrorCode SphFluidXSPHContinuity(SphFluid *, const SphGrid *, const SphPairSet set[2]);
-
-/* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication; with -sph_pressure_min
-   the tension below that bound is cut off. */
+/* Tait equation of state (eq. 6) with gamma = 7 evaluated by multiplication. */
 static inline PetscReal SphFluidPressure(const SphFluid *fl, PetscReal rho)
 {
   const PetscReal r = rho / fl->rho0;
@@ -107,7 +95,7 @@ static inline PetscReal SphFluidPressure(const SphFluid *fl, PetscReal rho)
     const PetscReal r2 = r * r, r4 = r2 * r2;
     p = fl->B * (r4 * r2 * r - 1.0);
   } else p = fl->B * (PetscPowReal(r, fl->gamma) - 1.0);
-  return fl->pclip ? PetscMax(p, fl->pmin) : p;
+  return p;
 }
 /* Hydrostatic density at a given depth below the free surface (eq. 16: the inverse of eq. 6). */
 PETSC_EXTERN PetscReal SphFluidHydrostaticDensity(const SphFluid *, PetscReal depth);

@@ -12,11 +12,9 @@ PETSC_EXTERN PetscLogEvent SPH_HaloBuild;        /* ghost lists and PetscSF */
 PETSC_EXTERN PetscLogEvent SPH_HaloUpdate;       /* ghost refresh each substep */
 PETSC_EXTERN PetscLogEvent SPH_CellList;         /* cell lists over owned + ghost particles */
 PETSC_EXTERN PetscLogEvent SPH_FluidPairs;       /* WCSPH pair sweep (eqs. 4, 5, 7, diffusion) */
-PETSC_EXTERN PetscLogEvent SPH_FluidXSPH;        /* the water's XSPH velocity in its own continuity (-sph_xsph_continuity, fluid.h) */
 PETSC_EXTERN PetscLogEvent SPH_BodyRepulsion;    /* water kept out of bodies (boundary.h) */
 PETSC_EXTERN PetscLogEvent SPH_WallRepulsion;    /* water kept out of the fixed walls (boundary.h) */
 PETSC_EXTERN PetscLogEvent SPH_BoundaryPressure; /* boundary pressure extrapolated from the water (boundary.h) */
-PETSC_EXTERN PetscLogEvent SPH_BoundaryXSPH;     /* the water's XSPH velocity in the dynamic boundary's continuity (boundary.h) */
 PETSC_EXTERN PetscLogEvent SPH_Shifting;         /* particle shifting displacements (shifting.h) */
 PETSC_EXTERN PetscLogEvent SPH_Integrate;        /* predictor and corrector updates, EOS, boundary rules */
 PETSC_EXTERN PetscLogEvent SPH_TimeStep;         /* adaptive time step and its reduction */

@@ -11,7 +11,9 @@
    the surface is not pushed outward. A particle is at the surface where the divergence of position
      div r_a = -sum_b V_b (x_a - x_b) . grad_a W_ab
    (3 inside the water in 3D) is below a threshold (Lind et al. 2012). Masses are untouched, so mass
-   is conserved exactly; velocities and densities are not corrected for the small displacement. */
+   is conserved exactly; velocities and densities are not corrected for the small displacement.
+   The neighbours' volumes V_b = m_b / rho_b are those the water sees in the sweep (a boundary
+   particle with the wetted mass of its rule, boundary.h). */
 #include <sphdem/fluid.h>
 #include <sphdem/grid.h>
 #include <sphdem/particles.h>
@@ -34,11 +36,12 @@ typedef struct {
   PetscInt   nsurf; /* owned water particles at the free surface in the last evaluation */
 } SphShifting;
 
-PETSC_EXTERN PetscErrorCode SphShiftingSetFromOptions(SphShifting *, MPI_Comm);
+PETSC_EXTERN PetscErrorCode SphShiftingSetFromOptions(SphShifting *, const SphScheme *, MPI_Comm);
 PETSC_EXTERN PetscErrorCode SphShiftingSetUp(SphShifting *, const SphFluid *);
 PETSC_EXTERN PetscErrorCode SphShiftingView(SphShifting *, PetscViewer);
 PETSC_EXTERN PetscErrorCode SphShiftingDestroy(SphShifting *);
-/* The displacements sh->dr of the owned particles f (set 0 of set, ghosts in set 1, cells of g) for
-   a step dt, from their positions and velocities now. */
-PETSC_EXTERN PetscErrorCode SphShiftingCompute(SphShifting *, const SphGrid *, const SphPairSet set[2], const SphFields *f, PetscReal dt);
+/* The displacements sh->dr of the owned particles f for a step dt, from their velocities and the
+   sums of their neighbours, sums[4 i] = (grad C_i, div r_i), which the pair sweep adds up with the
+   other pair terms (SphFluid shift_sums, fluid.h): one neighbour loop for both. */
+PETSC_EXTERN PetscErrorCode SphShiftingCompute(SphShifting *, const SphFields *f, const PetscReal *sums, PetscReal dt);
 #endif

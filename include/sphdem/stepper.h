@@ -11,10 +11,7 @@
    rounding (16 B per particle where the start state took 32).
    The guard: a fluid particle with a non-finite state, a density outside rho0 (1 +- -ts_guard_density)
    or a speed above -ts_guard_speed c0 stops the run at the next step on every rank, after writing
-   the failed state as a particle file.
-   The relaxed start (-ts_relax_time): before t = 0 the water settles for this much simulated time with
-   its velocity damped over -ts_relax_damping and every body held still, then its velocities are
-   zeroed and the clock starts. */
+   the failed state as a particle file. */
 #include <sphdem/shifting.h>
 #include <sphdem/ts.h>
 #include <sphdem/particles.h>
@@ -35,8 +32,6 @@ typedef struct {
   PetscReal contact_steps; /* -ts_contact_steps: steps per contact duration */
   PetscReal guard_density; /* -ts_guard_density: allowed |rho / rho0 - 1| of a fluid particle */
   PetscReal guard_speed;   /* -ts_guard_speed: allowed speed over c0 */
-  PetscReal relax_time;    /* -ts_relax_time [s], 0: none */
-  PetscReal relax_damping; /* -ts_relax_damping [s], the e-folding time of the velocity */
   /* the modules it advances (set by the application before SphStepperSetUp) */
   MPI_Comm      comm;
   PetscMPIInt   rank;
@@ -55,9 +50,8 @@ typedef struct {
   SphIO         io;
   SphBodyIO    *bodyio;
   /* state */
-  PetscBool      relaxing; /* in the relaxed start (no output, bodies held) */
-  SphFields      f;        /* the fields, checked out from begin to the end of advance */
-  PetscInt       nbad;     /* fluid particles that failed the guard in the last corrector */
+  SphFields      f;    /* the fields, checked out from begin to the end of advance */
+  PetscInt       nbad; /* fluid particles that failed the guard in the last corrector */
   PetscInt64     badid;
   char           why[256];
   PetscLogDouble particle_steps, pairs;
@@ -81,9 +75,6 @@ PETSC_EXTERN PetscErrorCode SphStepperFailed(SphStepper *, PetscBool *);
 PETSC_EXTERN PetscErrorCode SphStepperWriteOutput(SphStepper *, SphTS *);
 /* What bounds the stable step, for the controller's messages. */
 PETSC_EXTERN const char *SphStepperLimits(const SphStepper *);
-/* The relaxed start, if asked (a new run only): steps to -ts_relax_time through the controller,
-   then the clock is put back to 0. */
-PETSC_EXTERN PetscErrorCode SphStepperRelax(SphStepper *, SphTS *);
 /* The run's totals over all ranks: particle-steps and pair interactions. */
 PETSC_EXTERN PetscErrorCode SphStepperGetTotals(SphStepper *, PetscLogDouble *particle_steps, PetscLogDouble *pairs);
 PETSC_EXTERN PetscErrorCode SphStepperDestroy(SphStepper *);

@@ -2,8 +2,8 @@
 
 PetscClassId  SPH_CLASSID;
 PetscLogEvent SPH_ContactLaw;
-PetscLogEvent SPH_Setup, SPH_Partition, SPH_Migrate, SPH_Sort, SPH_HaloBuild, SPH_HaloUpdate, SPH_CellList, SPH_FluidPairs, SPH_FluidXSPH, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output, SPH_BoundaryPressure, SPH_BoundaryXSPH,
-    SPH_BodyRepulsion, SPH_WallRepulsion, SPH_Shifting, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
+PetscLogEvent SPH_Setup, SPH_Partition, SPH_Migrate, SPH_Sort, SPH_HaloBuild, SPH_HaloUpdate, SPH_CellList, SPH_FluidPairs, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output, SPH_BoundaryPressure, SPH_BodyRepulsion, SPH_WallRepulsion,
+    SPH_Shifting, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
 
 PetscErrorCode SphLogRegister(void)
 {
@@ -21,9 +21,7 @@ PetscErrorCode SphLogRegister(void)
   PetscCall(PetscLogEventRegister("SphHaloUpdate", SPH_CLASSID, &SPH_HaloUpdate));
   PetscCall(PetscLogEventRegister("SphCellList", SPH_CLASSID, &SPH_CellList));
   PetscCall(PetscLogEventRegister("SphFluidPairs", SPH_CLASSID, &SPH_FluidPairs));
-  PetscCall(PetscLogEventRegister("SphFluidXSPH", SPH_CLASSID, &SPH_FluidXSPH));
   PetscCall(PetscLogEventRegister("SphBoundaryPres", SPH_CLASSID, &SPH_BoundaryPressure));
-  PetscCall(PetscLogEventRegister("SphBoundaryXSPH", SPH_CLASSID, &SPH_BoundaryXSPH));
   PetscCall(PetscLogEventRegister("SphBodyRepulsion", SPH_CLASSID, &SPH_BodyRepulsion));
   PetscCall(PetscLogEventRegister("SphWallRepulsion", SPH_CLASSID, &SPH_WallRepulsion));
   PetscCall(PetscLogEventRegister("SphShifting", SPH_CLASSID, &SPH_Shifting));

@@ -64,21 +64,13 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
       {"-sph_nu", water, "water (-fluid_boxes)"},
       {"-sph_visc_alpha", water, "water (-fluid_boxes)"},
       {"-sph_xsph_eps", water, "water (-fluid_boxes)"},
-      {"-sph_xsph_continuity", water, "water (-fluid_boxes)"},
       {"-sph_density_diffusion", water, "water (-fluid_boxes)"},
       {"-sph_delta", water, "water (-fluid_boxes)"},
       {"-sph_c0", water, "water (-fluid_boxes)"},
-      {"-sph_pressure_min", water, "water (-fluid_boxes)"},
       {"-sph_shifting", water, "water (-fluid_boxes)"},
       {"-sph_shifting_coef", (PetscBool)(water && sim->shifting.on), "water and -sph_shifting"},
       {"-sph_shifting_surface", (PetscBool)(water && sim->shifting.on), "water and -sph_shifting"},
-      {"-ts_relax_time", water, "water (-fluid_boxes)"},
-      {"-ts_relax_damping", (PetscBool)(water && sim->stepper.relax_time > 0), "water and -ts_relax_time > 0"},
-      {"-sph_boundary_tension", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
-      {"-sph_boundary_tension_max", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
       {"-sph_boundary_walls", (PetscBool)(water && walls), "water and a tank or obstacles"},
-      {"-sph_boundary_xsph", (PetscBool)(water && (walls || bodies)), "water and a tank, obstacles or bodies"},
-      {"-sph_boundary_relax_time", (PetscBool)(water && walls), "water and a tank or obstacles"},
       {"-sph_wall_repulsion", (PetscBool)(water && walls), "water and a tank or obstacles"},
       {"-sph_boundary_bodies", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
       {"-body_fluid_boundary", (PetscBool)(water && bodies), "water and bodies (-body_count)"},
@@ -127,32 +119,19 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
       {"artificial viscosity", (PetscBool)(water && fl->alpha > 0),
        !water          ? "no water"
        : fl->alpha > 0 ? "-sph_visc_alpha > 0"
-                       : "-sph_visc_alpha 0 (default, as in the paper)"},
+                       : "-sph_visc_alpha 0"},
       {"XSPH (eq. 7)", (PetscBool)(water && fl->eps > 0),
        !water        ? "no water"
        : fl->eps > 0 ? "-sph_xsph_eps > 0"
                      : "-sph_xsph_eps 0"},
-      {"XSPH velocity in the water's continuity", fl->xsph_cont_on,
-       fl->xsph_cont_on ? "-sph_xsph_continuity, with XSPH"
-       : !water         ? "no water"
-                        : "-sph_xsph_continuity false (default, as in the paper)"},
       {"density diffusion", (PetscBool)(water && fl->dd != SPH_DIFFUSION_NONE && fl->delta > 0),
        !water                         ? "no water"
        : fl->dd != SPH_DIFFUSION_NONE ? "-sph_density_diffusion"
-                                      : "-sph_density_diffusion none (default)"},
+                                      : "-sph_density_diffusion none"},
       {"fixed boundary particles", (PetscBool)(water && walls),
        !water   ? "no water (walls are exact planes for the bodies)"
        : !walls ? "no tank, no obstacle"
                 : walls_why},
-      {"XSPH velocity in the boundary's continuity", sim->boundary.xsph_on,
-       sim->boundary.xsph_on ? "-sph_boundary_xsph, with XSPH and boundaries that integrate density"
-       : !water              ? "no water"
-       : !sim->boundary.xsph ? "-sph_boundary_xsph false (default, as in the paper)"
-                             : "no XSPH or no boundary that integrates density"},
-      {"walls without the ratchet (relaxed)", sim->boundary.relax,
-       sim->boundary.relax ? "-sph_boundary_relax_time > 0, walls that integrate density next to water"
-       : !(water && walls) ? "no water or no wall"
-                           : "-sph_boundary_relax_time 0 (default, the paper's floor at rho0)"},
       {"boundary density from the water", sim->boundary.active,
        sim->boundary.active ? "-sph_boundary_walls or -sph_boundary_bodies a rule that computes it, with water"
        : !water             ? "no water"
@@ -348,8 +327,9 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(PetscLogEventBegin(SPH_Setup, 0, 0, 0, 0));
   PetscCall(PetscOptionsHasName(NULL, NULL, "-help", &sim->help));
   PetscCall(SphSceneSetFromOptions(&sim->scene, sim->comm));
-  PetscCall(SphFluidSetFromOptions(&sim->fluid, sim->comm));
-  PetscCall(SphShiftingSetFromOptions(&sim->shifting, sim->comm));
+  PetscCall(SphSchemeSetFromOptions(&sim->scheme, sim->comm));
+  PetscCall(SphFluidSetFromOptions(&sim->fluid, &sim->scheme, sim->comm));
+  PetscCall(SphShiftingSetFromOptions(&sim->shifting, &sim->scheme, sim->comm));
   PetscCall(SphGridSetFromOptions(&sim->grid, sim->comm));
   PetscCall(SphPartitionSetFromOptions(&sim->part, sim->comm));
   PetscCall(SphIOCreate(sim->comm, &sim->io));
@@ -358,7 +338,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphStepperSetFromOptions(&sim->stepper, sim->comm));
   PetscCall(SphBodiesSetFromOptions(&sim->bodies, sim->comm));
   PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
-  PetscCall(SphBoundarySetFromOptions(&sim->boundary, sim->comm));
+  PetscCall(SphBoundarySetFromOptions(&sim->boundary, &sim->scheme, sim->comm));
   PetscCall(SphCheckpointSetFromOptions(&sim->ckpt, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
@@ -381,7 +361,6 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   }
   sim->scene.bodies = &sim->bodies;
   PetscCall(SphBoundarySetUp(&sim->boundary, sim->has_fluid, (PetscBool)(sim->scene.has_tank || sim->scene.nobstacle > 0), sim->bodies.n, sim->scene.g, &sim->fluid));
-  sim->fluid.wall_pmin0 = sim->boundary.relax; /* the walls' floor on their pressure (boundary.h) */
   PetscCall(SphSceneSetDomain(&sim->scene, sim->fluid.kernel.support, sim->comm));
   {
     PetscInt  nw;
@@ -426,6 +405,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(PetscViewerASCIIPrintf(v, "sphdem %s on %d rank(s)\n", SPHDEM_VERSION, sim->size));
   PetscCall(SphSceneView(&sim->scene, v));
   if (sim->has_fluid) {
+    PetscCall(SphSchemeView(&sim->scheme, v));
     PetscCall(SphFluidView(&sim->fluid, v));
     PetscCall(SphShiftingView(&sim->shifting, v));
     PetscCall(SphBoundaryView(&sim->boundary, v));
@@ -458,8 +438,6 @@ PetscErrorCode SphSimRun(SphSim *sim)
 
   PetscFunctionBeginUser;
   if (sim->help) PetscFunctionReturn(0);
-  if (!sim->ckpt.restarting) PetscCall(SphStepperRelax(&sim->stepper, &sim->ts));
-  else if (sim->stepper.relax_time > 0) PetscCall(PetscPrintf(sim->comm, "Relaxed start (-ts_relax_time) not run: the run continues from its checkpoint, which was relaxed if the run was\n"));
   PetscCall(SphTSSolve(&sim->ts, sim->comm));
   PetscCall(SphBodyIOFlush(&sim->bodyio));
   PetscCall(SphStepperGetTotals(&sim->stepper, &steps, &pairs));

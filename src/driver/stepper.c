@@ -1,5 +1,5 @@
 /* The coupled stepper (stepper.h): the symplectic step of water, boundary particles and bodies,
-   the guard, the monitor line and the relaxed start. */
+   the guard and the monitor line. */
 #include <sphdem/stepper.h>
 #include <sphdem/log.h>
 
@@ -15,13 +15,7 @@ PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
   PetscCall(PetscOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphStepperSetFromOptions", st->guard_density, &st->guard_density, NULL));
   PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-] (also the range of the fixed-point XSPH correction, doc/equations.md)", "SphStepperSetFromOptions", st->guard_speed,
                              &st->guard_speed, NULL));
-  PetscCall(PetscOptionsReal("-ts_relax_time", "Relaxed start: simulated time the water settles before t = 0, velocity damped, bodies held (0: start from the hydrostatic state as it is) [s]", "SphStepperSetFromOptions", st->relax_time,
-                             &st->relax_time, NULL));
-  st->relax_damping = 0.1 * st->relax_time;
-  PetscCall(PetscOptionsReal("-ts_relax_damping", "Relaxed start: e-folding time of the water's velocity (default: -ts_relax_time / 10) [s]", "SphStepperSetFromOptions", st->relax_damping, &st->relax_damping, NULL));
   PetscOptionsEnd();
-  PetscCheck(st->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_relax_time must be >= 0 [s] (0: no relaxation), got %g", (double)st->relax_time);
-  PetscCheck(st->relax_time == 0 || st->relax_damping > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_relax_damping must be positive [s], got %g", (double)st->relax_damping);
   PetscCheck(st->contact_steps >= 4, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_contact_steps must be >= 4 (a contact needs several steps to be resolved), got %g", (double)st->contact_steps);
   PetscCheck(st->guard_density > 0 && st->guard_density < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_guard_density must be in (0, 1), got %g", (double)st->guard_density);
   PetscCheck(st->guard_speed > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_guard_speed must be positive, got %g", (double)st->guard_speed);
@@ -32,7 +26,6 @@ PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
 PetscErrorCode SphStepperView(SphStepper *st, PetscViewer v)
 {
   PetscFunctionBeginUser;
-  if (st->relax_time > 0) PetscCall(PetscViewerASCIIPrintf(v, "  relaxed start: %g s before t = 0, water velocity damped over %g s, bodies held (-ts_relax_time)\n", (double)st->relax_time, (double)st->relax_damping));
   PetscFunctionReturn(0);
 }
 
@@ -79,12 +72,6 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
       }
     }
     PetscCall(SphFluidComputeRates(st->fluid, st->grid, set, track_mu));
-    if (st->boundary->xsph_on || st->fluid->xsph_cont_on) { /* the XSPH velocity in continuity: the ghosts' corrections, once for both passes */
-      PetscCall(SphFluidReserveGhostXSPH(st->fluid, h->ng));
-      PetscCall(SphHaloBcastInt3(h, st->fluid->xsph[0], st->fluid->gxs));
-      PetscCall(SphFluidXSPHContinuity(st->fluid, st->grid, set));
-      PetscCall(SphBoundaryXSPHContinuity(st->boundary, st->fluid, st->grid, set, st->fluid->drho[0]));
-    }
     if (st->boundary->wall_repel) PetscCall(SphBoundaryRepelWalls(st->boundary, st->grid, &set[0], st->fluid->acc[0]));
     if (st->boundary->repel) PetscCall(SphBoundaryRepel(st->boundary, st->grid, &set[0], st->bodies, st->fluid->acc[0]));
   }
@@ -102,7 +89,7 @@ static PetscErrorCode MoveBodies(SphStepper *st, SphTS *ts, SphFields *f, PetscR
   SphBodies *bs = st->bodies;
 
   PetscFunctionBeginUser;
-  if (!bs->n || st->relaxing) PetscFunctionReturn(0); /* the relaxed start holds them */
+  if (!bs->n) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_BodyMotion, 0, 0, 0, 0));
   for (PetscInt k = 0; k < bs->n; k++) {
     const SphBody *b = &bs->b[k];
@@ -122,8 +109,7 @@ static PetscErrorCode MoveBodies(SphStepper *st, SphTS *ts, SphFields *f, PetscR
 }
 
 /* Dynamic boundary particles (paper section 2.1): density from continuity, never below rho0, so a
-   wall never pulls water in; positions and velocities are imposed. Fixed walls with
-   -sph_boundary_relax_time keep their density whole and are floored in pressure (boundary.h). */
+   wall never pulls water in; positions and velocities are imposed. */
 static inline PetscReal BoundaryDensity(PetscReal rho, PetscReal rho0)
 {
   return rho < rho0 ? rho0 : rho;
@@ -159,8 +145,8 @@ static PetscErrorCode Predictor(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
         f->x[k] += h * (f->v[k] + xu * xs[k]);
         f->v[k] += (PetscReal)dv;
       }
-    } else if (!(fl->wall_pmin0 && f->kind[i] == SPH_KIND_FIXED)) f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0); /* relaxed walls: floored in pressure instead */
-    st->drho[i] = (float)(f->rho[i] - rho);                                                                         /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
+    } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
+    st->drho[i] = (float)(f->rho[i] - rho); /* water: its rounded increment, to the double's rounding; a wall clamped at rho0: to the float's */
   }
   PetscCall(PetscLogEventEnd(SPH_Integrate, 0, 0, 0, 0));
   PetscCall(MoveBodies(st, ts, f, dt, PETSC_TRUE));
@@ -176,8 +162,7 @@ static PetscErrorCode Corrector(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
   const PetscReal  h   = 0.5 * dt;
   const PetscReal  rlo = fl->rho0 * (1 - st->guard_density), rhi = fl->rho0 * (1 + st->guard_density);
   const PetscReal  v2max = PetscSqr(st->guard_speed * fl->c0);
-  const PetscReal  keep  = fl->wall_pmin0 ? PetscExpReal(-dt / st->boundary->relax_time) : 1; /* relaxed walls' share of their departure kept per step */
-  const PetscReal *shift = st->shifting->active && !st->relaxing ? st->shifting->dr : NULL;
+  const PetscReal *shift = st->shifting->active ? st->shifting->dr : NULL;
   PetscReal        a2max = 0;
   PetscInt         bad   = 0;
 
@@ -219,10 +204,6 @@ static PetscErrorCode Corrector(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
           bad++;
         }
       }
-    } else if (fl->wall_pmin0 && f->kind[i] == SPH_KIND_FIXED) {
-      /* walls without the ratchet (boundary.h): unclamped, their density relaxes to the start value */
-      const PetscReal rs = SphSceneStartDensity(st->scene, fl, &f->x[3 * i], SPH_KIND_FIXED);
-      f->rho[i]          = rs + (f->rho[i] - rs) * keep;
     } else f->rho[i] = BoundaryDensity(f->rho[i], fl->rho0);
   }
   *amax = PetscSqrtReal(a2max);
@@ -274,10 +255,6 @@ static PetscErrorCode Monitor(SphStepper *st, SphTS *ts, const SphFields *f)
 
   PetscFunctionBeginUser;
   PetscCall(Diagnostics(st, ts, f, &dg));
-  if (st->relaxing) { /* not part of the run's record */
-    PetscCall(PetscPrintf(st->comm, "relax %6" PetscInt_FMT "  t %.5f s  dt %.3e s  vmax %.4f m/s  rho [%.2f, %.2f]\n", ts->step, (double)ts->t, (double)ts->dt, (double)dg.vmax, (double)dg.rhomin, (double)dg.rhomax));
-    PetscFunctionReturn(0);
-  }
   PetscCall(SphIOWriteDiagnostics(st->io, &dg));
   PetscCall(PetscTime(&now));
   el = now - ts->wall0;
@@ -308,17 +285,6 @@ static PetscErrorCode WriteOutput(SphStepper *st, SphTS *ts)
   PetscFunctionReturn(0);
 }
 
-/* The water's mean height against gravity, epot / (M |g|) [m], from the diagnostics' sums. */
-static PetscErrorCode WaterMeanHeight(SphStepper *st, SphTS *ts, const SphFields *f, PetscReal *zbar)
-{
-  SphDiagnostics dg;
-
-  PetscFunctionBeginUser;
-  PetscCall(Diagnostics(st, ts, f, &dg));
-  *zbar = dg.mass > 0 && st->fluid->gmag > 0 ? dg.epot / (dg.mass * st->fluid->gmag) : 0;
-  PetscFunctionReturn(0);
-}
-
 const char *SphStepperLimits(const SphStepper *st)
 {
   return st->bodies->n ? "acoustic, force, viscous limits at CFL 1 and contact duration / (-ts_contact_steps x -ts_cfl)" : "acoustic, force and viscous limits at CFL 1";
@@ -335,7 +301,7 @@ PetscErrorCode SphStepperBegin(SphStepper *st, SphTS *ts, PetscReal *dt_stable)
   PetscCall(SphParticlesGetFields(st->ps, f));
   /* first evaluation, at t_n: also sets this step's dt */
   PetscCall(Rates(st, ts, f, PETSC_TRUE, 0.0));
-  if (ts->step == 0 && !st->relaxing) PetscCall(SphBodyIOWrite(st->bodyio, ts->t, st->bodies, PETSC_TRUE));
+  if (ts->step == 0) PetscCall(SphBodyIOWrite(st->bodyio, ts->t, st->bodies, PETSC_TRUE));
   PetscCall(PetscLogEventBegin(SPH_TimeStep, 0, 0, 0, 0));
   amax  = 0;
   dtloc = PETSC_MAX_REAL;
@@ -365,16 +331,14 @@ PetscErrorCode SphStepperBegin(SphStepper *st, SphTS *ts, PetscReal *dt_stable)
   PetscCall(PetscLogEventEnd(SPH_TimeStep, 0, 0, 0, 0));
   if (dtglob < 0) {
     if (st->nbad)
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) failed the guard at step %" PetscInt_FMT ", t = %g s%s; first: particle %lld, %s\n", st->rank, st->nbad, ts->step, (double)ts->t,
-                            st->relaxing ? " of the relaxed start" : "", (long long)st->badid, st->why));
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "[%d] %" PetscInt_FMT " particle(s) failed the guard at step %" PetscInt_FMT ", t = %g s; first: particle %lld, %s\n", st->rank, st->nbad, ts->step, (double)ts->t, (long long)st->badid, st->why));
     PetscCall(SphParticlesRestoreFields(st->ps, f));
     /* every rank is here (the flag travelled in the time-step reduction): write the state for
        inspection (the regular output before it is the last good state), then stop */
     PetscCall(WriteOutput(st, ts));
     PetscCall(SphBodyIOWrite(st->bodyio, ts->t, st->bodies, PETSC_TRUE));
     PetscCall(SphBodyIOFlush(st->bodyio));
-    SETERRQ(st->comm, PETSC_ERR_NOT_CONVERGED, "The run failed its guard at step %" PetscInt_FMT ", t = %g s%s (the particle and the reason are above; the failed state is the last particle file): reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t,
-            st->relaxing ? " of the relaxed start (-ts_relax_time)" : "");
+    SETERRQ(st->comm, PETSC_ERR_NOT_CONVERGED, "The run failed its guard at step %" PetscInt_FMT ", t = %g s (the particle and the reason are above; the failed state is the last particle file): reduce -ts_cfl or -ts_dt", ts->step, (double)ts->t);
   }
   *dt_stable = dtglob;
   PetscFunctionReturn(0);
@@ -387,12 +351,11 @@ PetscErrorCode SphStepperAdvance(SphStepper *st, SphTS *ts, PetscReal dt)
 
   PetscFunctionBeginUser;
   PetscCall(Predictor(st, ts, f, dt));
+  /* the midpoint sweep also sums what the shifting needs, from the midpoint state */
+  st->fluid->shift_sums = (PetscBool)(st->has_fluid && st->shifting->active);
   PetscCall(Rates(st, ts, f, PETSC_FALSE, 0.5 * dt));
-  if (st->has_fluid && st->shifting->active && !st->relaxing) {
-    /* from the midpoint state, whose ghosts Rates has just refreshed */
-    const SphPairSet set[2] = {OwnedSet(f), {st->halo->ng, st->halo->x, st->halo->v, st->halo->rho, st->halo->m, st->halo->kind}};
-    PetscCall(SphShiftingCompute(st->shifting, st->grid, set, f, dt));
-  }
+  st->fluid->shift_sums = PETSC_FALSE;
+  if (st->has_fluid && st->shifting->active) PetscCall(SphShiftingCompute(st->shifting, f, st->fluid->shift, dt));
   PetscCall(Corrector(st, ts, f, dt, &amax, &st->nbad, &st->badid, st->why, sizeof(st->why)));
   if (st->bodies->n) PetscCall(SphCouplingCommit(st->coupling));
   st->particle_steps += (PetscLogDouble)f->n;
@@ -405,7 +368,7 @@ PetscErrorCode SphStepperPostStep(SphStepper *st, SphTS *ts)
 {
   PetscFunctionBeginUser;
   /* the totals written are those of the step's midpoint evaluation, with the state at its end */
-  if (!st->relaxing) PetscCall(SphBodyIOWrite(st->bodyio, ts->t, st->bodies, PETSC_FALSE));
+  PetscCall(SphBodyIOWrite(st->bodyio, ts->t, st->bodies, PETSC_FALSE));
   PetscFunctionReturn(0);
 }
 
@@ -443,85 +406,5 @@ PetscErrorCode SphStepperGetTotals(SphStepper *st, PetscLogDouble *particle_step
   PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_PETSCLOGDOUBLE, MPI_SUM, st->comm));
   *particle_steps = glob[0];
   *pairs          = glob[1];
-  PetscFunctionReturn(0);
-}
-
-/* The relaxed start (stepper.h): from the hydrostatic state, steps to relax_time with the water's
-   velocity damped by exp(-dt / relax_damping) each step and every body held where it is (its
-   particles at rest), then the water's velocities are zeroed and time and step start at 0.
-   It is meant for water at rest: water that falls (a dam break's column) is refused, by its mean
-   height, which settling next to walls lowers by a tiny fraction of dp. */
-PetscErrorCode SphStepperRelax(SphStepper *st, SphTS *ts)
-{
-  SphFields       f;
-  SphBodies      *bs = st->bodies;
-  PetscReal      *vw = NULL, loc, vmax, z0 = 0, z1;
-  const PetscReal dzmax = 0.1 * st->fluid->dp;
-
-  PetscFunctionBeginUser;
-  if (st->relax_time <= 0 || !st->has_fluid) PetscFunctionReturn(0);
-  st->relaxing = PETSC_TRUE;
-  PetscCall(SphTSSetTime(ts, 0, 0));
-  /* hold the bodies: at rest, so that their particles are still walls to the water (restored below) */
-  if (bs->n) PetscCall(PetscMalloc1(9 * bs->n, &vw));
-  for (PetscInt k = 0; k < bs->n; k++) {
-    SphBody *b = &bs->b[k];
-    for (int d = 0; d < 3; d++) {
-      vw[9 * k + d]     = b->v[d];
-      vw[9 * k + 3 + d] = b->w[d];
-      vw[9 * k + 6 + d] = b->L[d];
-      b->v[d] = b->w[d] = b->L[d] = 0;
-    }
-  }
-  PetscCall(PetscPrintf(st->comm, "Relaxed start: %g s, water velocity damped over %g s, bodies held\n", (double)st->relax_time, (double)st->relax_damping));
-  PetscCall(SphParticlesGetFields(st->ps, &f));
-  PetscCall(WaterMeanHeight(st, ts, &f, &z0));
-  PetscCall(SphParticlesRestoreFields(st->ps, &f));
-  z1 = z0;
-  while (ts->t < st->relax_time * (1 - 1e-12)) {
-    PetscCall(SphTSStep(ts, st->comm, st->relax_time));
-    PetscCall(SphParticlesGetFields(st->ps, &f));
-    {
-      const PetscReal fac = PetscExpReal(-ts->dt / st->relax_damping);
-      for (PetscInt i = 0; i < f.n; i++)
-        if (f.kind[i] == SPH_KIND_FLUID)
-          for (int d = 0; d < 3; d++) f.v[3 * i + d] *= fac;
-    }
-    if (ts->monitor && ts->step % ts->monitor == 0) PetscCall(Monitor(st, ts, &f));
-    if (ts->step % 20 == 0 || ts->t >= st->relax_time * (1 - 1e-12)) PetscCall(WaterMeanHeight(st, ts, &f, &z1));
-    PetscCall(SphParticlesRestoreFields(st->ps, &f));
-    PetscCheck(z0 - z1 <= dzmax, st->comm, PETSC_ERR_ARG_WRONGSTATE,
-               "-ts_relax_time: the water is not at rest: its mean height fell by %g m (more than dp/10) by t = %g s of the relaxed start. It is for water that starts at rest (a tank, a body in still water), not a collapsing column: leave "
-               "-ts_relax_time out",
-               (double)(z0 - z1), (double)ts->t);
-  }
-  PetscCheck(!st->nbad, st->comm, PETSC_ERR_NOT_CONVERGED, "The relaxed start failed its guard in its last step, t = %g s (particle %lld, %s): reduce -ts_cfl or -ts_relax_damping", (double)ts->t, (long long)st->badid, st->why);
-  /* the clock starts here, from rest */
-  PetscCall(SphParticlesGetFields(st->ps, &f));
-  loc = 0;
-  for (PetscInt i = 0; i < f.n; i++) {
-    if (f.kind[i] != SPH_KIND_FLUID) continue;
-    PetscReal *v = &f.v[3 * i];
-    loc          = PetscMax(loc, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    v[0] = v[1] = v[2] = 0;
-  }
-  for (PetscInt k = 0; k < bs->n; k++) {
-    SphBody *b = &bs->b[k];
-    for (int d = 0; d < 3; d++) {
-      b->v[d] = vw[9 * k + d];
-      b->w[d] = vw[9 * k + 3 + d];
-      b->L[d] = vw[9 * k + 6 + d];
-    }
-  }
-  PetscCall(PetscFree(vw));
-  PetscCall(SphBodiesPlaceParticles(bs, &f));
-  PetscCall(SphParticlesRestoreFields(st->ps, &f));
-  PetscCall(MPIU_Allreduce(&loc, &vmax, 1, MPIU_REAL, MPIU_MAX, st->comm));
-  PetscCall(PetscPrintf(st->comm, "Relaxed start done: %" PetscInt_FMT " steps; the water's mean height moved by %.3g dp; its largest speed %.3g m/s at the end, then set to 0; t = 0 from here\n", ts->step, (double)((z1 - z0) / st->fluid->dp),
-                        (double)PetscSqrtReal(vmax)));
-  st->relaxing       = PETSC_FALSE;
-  st->particle_steps = 0;
-  st->pairs          = 0;
-  PetscCall(SphTSSetTime(ts, 0, 0));
   PetscFunctionReturn(0);
 }

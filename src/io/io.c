@@ -39,7 +39,7 @@ typedef struct {
 typedef struct {
   PetscBool fluid, water; /* fl was given; the scene has water */
   double    dp, h, rho0, c0;
-  char      kernel[32], walls[64], bodies[64];
+  char      kernel[32], walls[64], bodies[64], scheme[16];
   PetscBool boundary; /* bd was given */
   char     *options;  /* the options database as one string, rank 0's */
 } SphIORun;
@@ -247,6 +247,7 @@ static PetscErrorCode SetUpRun(SphIO io, const SphFluid *fl, const SphBoundary *
     r->rho0  = fl->rho0;
     r->c0    = fl->c0;
     PetscCall(PetscStrncpy(r->kernel, SphKernelTypes[fl->ktype], sizeof(r->kernel)));
+    PetscCall(PetscStrncpy(r->scheme, SphSchemeTypes[fl->scheme], sizeof(r->scheme)));
   }
   if (bd) {
     /* a rule is in force where the scene has water and that boundary */
@@ -305,6 +306,7 @@ int SphIOWriteRunAttributes(SphIO io, hid_t loc)
     bad |= AttrDouble(loc, "h", r->h);
     bad |= AttrString(loc, "kernel", r->kernel);
     if (r->water) {
+      bad |= AttrString(loc, "scheme", r->scheme);
       bad |= AttrDouble(loc, "rho0", r->rho0);
       bad |= AttrDouble(loc, "c0", r->c0);
     }

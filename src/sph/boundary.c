@@ -9,7 +9,19 @@
 static SphRegistry Rules = {.what = "boundary rule", .size = sizeof(SphBoundaryRuleOps)};
 static PetscBool   Registered;
 
-PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
+/* The position of the rule named name in the registry. */
+static PetscErrorCode RuleIndex(const char name[], PetscInt *k)
+{
+  PetscFunctionBeginUser;
+  for (*k = 0; *k < Rules.n; (*k)++) {
+    PetscBool same;
+    PetscCall(PetscStrcmp(Rules.list[*k], name, &same));
+    if (same) PetscFunctionReturn(0);
+  }
+  SETERRQ(PETSC_COMM_SELF, PETSC_ERR_PLIB, "The scheme's boundary rule %s is not registered", name);
+}
+
+PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, const SphScheme *sc, MPI_Comm comm)
 {
   PetscInt walls, bodies;
 
@@ -17,18 +29,15 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
   PetscCall(PetscMemzero(b, sizeof(*b)));
   b->comm = comm;
   PetscCall(SphBoundaryRuleRegisterAll());
-  walls         = 0; /* dynamic, the paper's */
-  bodies        = 1; /* extrapolated */
+  PetscCall(RuleIndex(sc->walls, &walls));
+  PetscCall(RuleIndex(sc->bodies, &bodies));
   b->repulsion  = 0.1;
   b->body_accel = PETSC_FALSE; /* the lagged acceleration feeds back: unstable for light bodies (boundary.h) */
   PetscOptionsBegin(comm, NULL, "Boundary particle options", NULL);
-  PetscCall(PetscOptionsEList("-sph_boundary_walls", "Boundary rule of the fixed boundary particles (tank, obstacles): dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", Rules.list, Rules.n,
-                              Rules.list[walls], &walls, NULL));
-  PetscCall(PetscOptionsEList("-sph_boundary_bodies", "Boundary rule of the bodies' boundary particles: dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)", "SphBoundarySetFromOptions", Rules.list, Rules.n,
-                              Rules.list[bodies], &bodies, NULL));
-  PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_xsph"));
-  PetscCall(PetscOptionsBool("-sph_boundary_xsph", "Dynamic boundary particles: continuity (eq. 4) with the water's XSPH velocity (eq. 7), the one it moves with (default: v alone, the paper's; the difference stays in walls the water left)",
-                             "SphBoundarySetFromOptions", b->xsph, &b->xsph, NULL));
+  PetscCall(PetscOptionsEList("-sph_boundary_walls",
+                              "Boundary rule of the fixed boundary particles (tank, obstacles): mdbc (from a ghost node in the water, English 2021), dynamic (continuity, the paper's) or extrapolated (from the water, Adami 2012)",
+                              "SphBoundarySetFromOptions", Rules.list, Rules.n, Rules.list[walls], &walls, NULL));
+  PetscCall(PetscOptionsEList("-sph_boundary_bodies", "Boundary rule of the bodies' boundary particles: mdbc, dynamic or extrapolated (as -sph_boundary_walls)", "SphBoundarySetFromOptions", Rules.list, Rules.n, Rules.list[bodies], &bodies, NULL));
   PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_body_acceleration"));
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration",
                              "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions",
@@ -38,15 +47,9 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, MPI_Comm comm)
                              "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscCall(PetscOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the solid boxes of the tank's walls and the obstacles [-]; 0 turns it off (default: the walls' rule's, 0.1 extrapolated, 0 dynamic)",
                              "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
-  PetscCall(PetscOptionsReal("-sph_boundary_relax_time",
-                             "Dynamic fixed walls without the ratchet: the floor moves from their density (rho0) to their pressure (0), and their density relaxes to its hydrostatic start value over this time (0: off, the paper's floor at rho0) [s]",
-                             "SphBoundarySetFromOptions", b->relax_time, &b->relax_time, NULL));
   PetscOptionsEnd();
   b->walls  = (const SphBoundaryRuleOps *)Rules.entry[walls];
   b->bodies = (const SphBoundaryRuleOps *)Rules.entry[bodies];
-  PetscCheck(b->relax_time >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_relax_time must be >= 0 s (0: off), got %g", (double)b->relax_time);
-  PetscCheck(b->relax_time == 0 || b->walls->integrates_density, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_relax_time %g acts on walls that integrate their density, but -sph_boundary_walls %s computes it from the water: drop one of the two",
-             (double)b->relax_time, b->walls->name);
   PetscCheck(!b->wall_repulsion_set || (b->wall_repulsion >= 0 && b->wall_repulsion <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_wall_repulsion must be in [0, 10], got %g", (double)b->wall_repulsion);
   PetscCheck(b->repulsion >= 0 && b->repulsion <= 10, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_body_repulsion must be in [0, 10], got %g", (double)b->repulsion);
   PetscFunctionReturn(0);
@@ -59,11 +62,8 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   b->computed[SPH_KIND_MOVING] = (PetscBool)(has_fluid && nb > 0 && !b->bodies->integrates_density);
   b->active                    = (PetscBool)(b->computed[SPH_KIND_FIXED] || b->computed[SPH_KIND_MOVING]);
   b->wetting                   = (PetscBool)((b->computed[SPH_KIND_FIXED] && b->walls->wetting) || (b->computed[SPH_KIND_MOVING] && b->bodies->wetting));
-  /* the pass runs where there is XSPH and some boundary that integrates its density */
-  b->xsph_on = (PetscBool)(b->xsph && has_fluid && fl->eps > 0 && ((has_walls && b->walls->integrates_density) || (nb > 0 && b->bodies->integrates_density)));
-  b->nb      = nb;
-  b->relax   = (PetscBool)(has_fluid && has_walls && b->walls->integrates_density && b->relax_time > 0);
-  b->repel   = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
+  b->nb                        = nb;
+  b->repel                     = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
   if (!b->wall_repulsion_set) b->wall_repulsion = b->walls->wall_repulsion; /* the walls' rule's default */
   b->wall_repel = (PetscBool)(has_fluid && has_walls && b->wall_repulsion > 0);
   b->wall_K     = b->wall_repulsion * fl->c0 * fl->c0 / fl->dp;
@@ -162,7 +162,6 @@ PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
   PetscCall(PetscViewerASCIIPrintf(v, "Boundary particle pressure: walls %s, bodies %s%s\n", b->walls->name, b->bodies->name, extrap_bodies ? (b->body_accel ? " (with the body's acceleration)" : " (without the body's lagged acceleration)") : ""));
   PetscCall(PetscViewerASCIIPrintf(v, "  walls: %s\n", b->walls->summary));
   if (b->bodies != b->walls) PetscCall(PetscViewerASCIIPrintf(v, "  bodies: %s\n", b->bodies->summary));
-  if (b->xsph_on) PetscCall(PetscViewerASCIIPrintf(v, "Dynamic boundary continuity with the water's XSPH velocity (-sph_boundary_xsph)\n"));
   if (b->wall_repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-wall repulsion: beta %g, within r0 = %g m of a wall's face, %g m/s^2 at r0/2\n", (double)b->wall_repulsion, (double)b->rep_r0, (double)(0.25 * b->wall_K)));
   if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a body's surface, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
   PetscFunctionReturn(0);
@@ -173,8 +172,6 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscFunctionBeginUser;
   PetscCall(PetscFree(b->acc));
   PetscCall(PetscFree(b->rep_ft));
-  PetscCall(PetscFree7(b->cx, b->cy, b->cz, b->cj, b->cl, b->cset, b->cmk));
-  b->ccap = 0;
   PetscCall(PetscFree(b->meff));
   PetscCall(PetscFree(b->gmeff));
   b->meff_cap = b->gmeff_cap = 0;
@@ -230,94 +227,6 @@ PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, co
     kinds[SPH_KIND_MOVING] = PETSC_TRUE;
     PetscCall(bd->bodies->Compute(bd, fl, g, set, f, bs, kinds));
   }
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode SphBoundaryXSPHContinuity(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscReal *drho)
-{
-  const SphKernel    *K  = &fl->kernel;
-  const SphKernelType kt = fl->ktype;
-  const PetscReal     s2 = K->support * K->support;
-  const int32_t      *xsb[2];
-  const PetscReal     xu     = fl->xsph_unit;
-  const PetscInt     *kind   = set[0].kind;
-  PetscLogDouble      npairs = 0;
-
-  PetscFunctionBeginUser;
-  if (!bd->xsph_on) PetscFunctionReturn(0);
-  PetscCall(PetscLogEventBegin(SPH_BoundaryXSPH, 0, 0, 0, 0));
-  xsb[0] = fl->xsph[0];
-  xsb[1] = fl->gxs;
-  {
-    /* scratch for the water of 27 cells */
-    const PetscInt maxc = SphGridMaxCellCount(g);
-    if (27 * maxc > bd->ccap) {
-      PetscCall(PetscFree7(bd->cx, bd->cy, bd->cz, bd->cj, bd->cl, bd->cset, bd->cmk));
-      bd->ccap = 27 * maxc + 64;
-      PetscCall(PetscMalloc7(bd->ccap, &bd->cx, bd->ccap, &bd->cy, bd->ccap, &bd->cz, bd->ccap, &bd->cj, bd->ccap, &bd->cl, bd->ccap, &bd->cset, bd->ccap, &bd->cmk));
-    }
-  }
-  {
-    /* Per owned cell with boundary particles that integrate continuity: list the water of its 27
-       cells once, then per boundary particle a single-precision filter over that list (the
-       sweep's coordinates, fluid.h) and the exact test in double, so the pairs are those within
-       2h. A wall cell with no water in reach costs one pass over its neighbours' cell ranges. */
-    const float s2f    = (float)(s2 * (1.0 + 1e-4));
-    float *restrict cx = bd->cx, *restrict cy = bd->cy, *restrict cz = bd->cz;
-    PetscInt *restrict cj = bd->cj, *restrict cl = bd->cl;
-    int *restrict cset = bd->cset, *restrict cmk = bd->cmk;
-    for (PetscInt a = 0; a < g->nactive_owned; a++) {
-      const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
-      PetscInt       ib = i0, nc = 0, any = 0;
-      while (ib < i1 && kind[ib] == SPH_KIND_FLUID) ib++; /* the fluid comes first in a cell */
-      for (PetscInt i = ib; i < i1; i++) any |= !(kind[i] == SPH_KIND_SURFACE || bd->computed[kind[i]]);
-      if (!any) continue;
-      for (int n = 0; n < 27; n++) {
-        PetscInt        j0, j1;
-        const int       sb = SphGridNeighbour(g, c, n, &j0, &j1);
-        const PetscInt *kb = set[sb].kind;
-        const float    *xf = fl->xf[sb], *yf = fl->yf[sb], *zf = fl->zf[sb];
-        for (PetscInt j = j0; j < j1 && kb[j] == SPH_KIND_FLUID; j++) {
-          cx[nc]   = xf[j];
-          cy[nc]   = yf[j];
-          cz[nc]   = zf[j];
-          cj[nc]   = j;
-          cset[nc] = sb;
-          nc++;
-        }
-      }
-      if (!nc) continue;
-      for (PetscInt i = ib; i < i1; i++) {
-        if (kind[i] == SPH_KIND_SURFACE || bd->computed[kind[i]]) continue; /* only what integrates continuity */
-        const PetscReal *xi  = &set[0].x[3 * i];
-        const float      xif = fl->xf[0][i], yif = fl->yf[0][i], zif = fl->zf[0][i];
-        PetscReal        d  = 0;
-        PetscInt         nl = 0;
-        for (PetscInt k = 0; k < nc; k++) {
-          const float dx = xif - cx[k], dy = yif - cy[k], dz = zif - cz[k];
-          cmk[k] = (dx * dx + dy * dy + dz * dz) < s2f;
-        }
-        for (PetscInt k = 0; k < nc; k++) {
-          cl[nl] = k;
-          nl += cmk[k];
-        }
-        for (PetscInt l = 0; l < nl; l++) {
-          const PetscInt    k = cl[l], j = cj[k];
-          const SphPairSet *B  = &set[cset[k]];
-          const int32_t    *X  = xsb[cset[k]];
-          const PetscReal   dx = xi[0] - B->x[3 * j], dy = xi[1] - B->x[3 * j + 1], dz = xi[2] - B->x[3 * j + 2];
-          const PetscReal   r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= s2) continue;
-          /* eq. 4 with v_j + dv_j for the water: the extra part, -m_j dv_j . (x_b - x_j) F */
-          d -= B->m[j] * xu * (X[3 * j] * dx + X[3 * j + 1] * dy + X[3 * j + 2] * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
-          npairs++;
-        }
-        drho[i] += d;
-      }
-    }
-  }
-  PetscCall(PetscLogFlops(15.0 * npairs));
-  PetscCall(PetscLogEventEnd(SPH_BoundaryXSPH, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

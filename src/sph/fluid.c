@@ -1,12 +1,11 @@
 #include <string.h>
+#include <math.h>
 #include <sphdem/fluid.h>
 #include <sphdem/options.h>
 #include <sphdem/log.h>
 #include <sphdem/particles.h>
 
-const char *const SphDiffusionTypes[] = {"none", "molteni", "fourtakas", "SphDiffusionType", "SPH_DIFFUSION_", NULL};
-
-PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
+PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, const SphScheme *sc, MPI_Comm comm)
 {
   PetscBool set;
 
@@ -20,16 +19,12 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   fl->vref        = -1;
   fl->c0_factor   = 10.0;
   fl->nu          = 1.0e-6;
-  fl->alpha       = 0.0;
-  fl->eps         = 0.5;
-  fl->dd          = SPH_DIFFUSION_NONE;
-  fl->delta       = 0.1;
-  fl->pclip       = PETSC_FALSE; /* the paper's EOS: no bound */
-  fl->pmin        = 0.0;
-  fl->btension    = PETSC_TRUE; /* the paper: one pressure term for every pair */
-  fl->btmax       = -1.0;
+  fl->scheme      = sc->type;
+  fl->alpha       = sc->alpha;
+  fl->eps         = sc->eps;
+  fl->dd          = sc->dd;
+  fl->delta       = sc->delta;
   fl->speed_bound = 1.0;
-  fl->xsph_cont   = PETSC_FALSE; /* the paper: continuity with v alone */
   PetscOptionsBegin(comm, NULL, "Fluid (WCSPH) options", NULL);
   PetscCall(PetscOptionsEnum("-sph_kernel", "Smoothing kernel: wendland (paper eq. 3) or cubic spline", "SphFluidSetFromOptions", SphKernelTypes, (PetscEnum)fl->ktype, (PetscEnum *)&fl->ktype, NULL));
   PetscCall(PetscOptionsReal("-sph_hfac", "Smoothing length factor: h = hfac sqrt(3) dp [-]", "SphFluidSetFromOptions", fl->hfac, &fl->hfac, NULL));
@@ -41,29 +36,11 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCheck(!set || fl->vref > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_vref must be positive [m/s], got %g", (double)fl->vref);
   PetscCall(PetscOptionsReal("-sph_c0_factor", "Sound speed over the reference speed [-]", "SphFluidSetFromOptions", fl->c0_factor, &fl->c0_factor, NULL));
   PetscCall(PetscOptionsReal("-sph_nu", "Kinematic viscosity of the laminar term (eq. 5) [m^2/s]; 0 turns it off", "SphFluidSetFromOptions", fl->nu, &fl->nu, NULL));
-  PetscCall(PetscOptionsReal("-sph_visc_alpha", "Monaghan artificial viscosity alpha [-]; 0 (default, as in the paper) turns it off", "SphFluidSetFromOptions", fl->alpha, &fl->alpha, NULL));
+  PetscCall(PetscOptionsReal("-sph_visc_alpha", "Monaghan artificial viscosity alpha [-]; 0 turns it off", "SphFluidSetFromOptions", fl->alpha, &fl->alpha, NULL));
   PetscCall(PetscOptionsReal("-sph_xsph_eps", "XSPH coefficient epsilon (eq. 7) [-]; 0 turns it off", "SphFluidSetFromOptions", fl->eps, &fl->eps, NULL));
-  PetscCall(SphOptionsCheckBool(comm, "-sph_xsph_continuity"));
-  PetscCall(PetscOptionsBool("-sph_xsph_continuity", "The water's continuity (eq. 4) with its XSPH velocity (eq. 7), the one it moves with (default: v alone, the paper's; with it the water packs tighter than its density knows)",
-                             "SphFluidSetFromOptions", fl->xsph_cont, &fl->xsph_cont, NULL));
-  PetscCall(
-      PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none (paper), molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
+  PetscCall(PetscOptionsEnum("-sph_density_diffusion", "Density diffusion: none, molteni (Molteni-Colagrossi), fourtakas (without the hydrostatic part)", "SphFluidSetFromOptions", SphDiffusionTypes, (PetscEnum)fl->dd, (PetscEnum *)&fl->dd, NULL));
   PetscCall(PetscOptionsReal("-sph_delta", "Density diffusion coefficient delta [-]", "SphFluidSetFromOptions", fl->delta, &fl->delta, NULL));
-  PetscCall(PetscOptionsReal("-sph_pressure_min", "Lower bound on the Tait pressure (eq. 6) of water and walls [Pa], <= 0 (default: none, the paper's EOS; 0 cuts off the tension that holds free-surface particles together)", "SphFluidSetFromOptions",
-                             fl->pmin, &fl->pmin, &fl->pclip));
-  PetscCall(SphOptionsCheckBool(comm, "-sph_boundary_tension"));
-  PetscCall(PetscOptionsBool(
-      "-sph_boundary_tension",
-      "Let water in tension (p < 0) pull on the particles of walls and bodies (paper: yes; false: a water-boundary pair takes only the positive parts of the two pressures, so splashes and films are not drawn into or held on a boundary)",
-      "SphFluidSetFromOptions", fl->btension, &fl->btension, NULL));
-  PetscCall(PetscOptionsReal("-sph_boundary_tension_max",
-                             "Largest tension, as a fraction of the Tait B (eq. 6), with which water pulls on a wall or body particle: each p of a water-boundary pair in eq. 5 is taken as max(p, -this B) (default, shown as -1: no bound, the paper; "
-                             "0 is -sph_boundary_tension false)",
-                             "SphFluidSetFromOptions", fl->btmax, &fl->btmax, &set));
   PetscOptionsEnd();
-  PetscCheck(!set || fl->btmax >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_boundary_tension_max must be >= 0 (a fraction of B), got %g", (double)fl->btmax);
-  PetscCheck(!set || fl->btension || fl->btmax == 0, comm, PETSC_ERR_ARG_INCOMP, "-sph_boundary_tension false allows no tension at all, but -sph_boundary_tension_max %g allows some: give one of the two", (double)fl->btmax);
-  if (!fl->btension) fl->btmax = 0;
   PetscCheck(fl->hfac >= 0.5 && fl->hfac <= 3.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_hfac must be in [0.5, 3], got %g", (double)fl->hfac);
   PetscCheck(fl->rho0 > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_rho0 must be positive [kg/m^3], got %g", (double)fl->rho0);
   PetscCheck(fl->gamma >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_gamma must be >= 1, got %g", (double)fl->gamma);
@@ -71,19 +48,16 @@ PetscErrorCode SphFluidSetFromOptions(SphFluid *fl, MPI_Comm comm)
   PetscCheck(fl->nu >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_nu must be >= 0 [m^2/s], got %g", (double)fl->nu);
   PetscCheck(fl->alpha >= 0 && fl->alpha <= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_visc_alpha must be in [0, 2], got %g", (double)fl->alpha);
   PetscCheck(fl->eps >= 0 && fl->eps <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_xsph_eps must be in [0, 1], got %g", (double)fl->eps);
-  PetscCheck(!fl->xsph_cont || fl->eps > 0, comm, PETSC_ERR_ARG_INCOMP, "-sph_xsph_continuity puts the XSPH velocity into the continuity, but -sph_xsph_eps is 0 (no XSPH): drop one of the two");
   PetscCheck(fl->delta >= 0 && fl->delta <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_delta must be in [0, 1], got %g", (double)fl->delta);
-  PetscCheck(!fl->pclip || fl->pmin <= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_pressure_min must be <= 0 [Pa] (a bound above 0 would push water at rest apart), got %g", (double)fl->pmin);
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const PetscReal g[3], PetscBool active)
 {
   PetscFunctionBeginUser;
-  fl->active       = active;
-  fl->xsph_cont_on = (PetscBool)(active && fl->xsph_cont); /* with -sph_xsph_eps > 0 (SphFluidSetFromOptions) */
-  fl->dp           = dp;
-  fl->h            = fl->hfac * PetscSqrtReal(3.0) * dp;
+  fl->active = active;
+  fl->dp     = dp;
+  fl->h      = fl->hfac * PetscSqrtReal(3.0) * dp;
   for (int d = 0; d < 3; d++) fl->g[d] = g[d];
   fl->gmag = PetscSqrtReal(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   if (!active && fl->c0 <= 0) fl->c0 = 1.0; /* no water: only the kernel support is used (cell size) */
@@ -109,6 +83,18 @@ PetscErrorCode SphFluidSetUp(SphFluid *fl, PetscReal dp, PetscReal depth, const 
     }
     fl->xsph_unit = 1.0 / fl->xsph_q;
   }
+  {
+    /* The shifting sums' quanta (shifting.h): a pair's term of grad C is below |V F r| <= 2 dp^3
+       4.2 / h^4 (V <= 2 dp^3 within the guard's densities, |F| r <= 4.2 / h^4 for both kernels),
+       its term of div r below 2 dp^3 17 / h^3; each term gets 2^40 quanta, so a sum of a few hundred
+       stays far inside an int64_t and each term is kept to 1e-12 of that bound. */
+    const PetscReal bound[2] = {2.0 * dp * dp * dp * 4.2 / PetscPowReal(fl->h, 4), 2.0 * dp * dp * dp * 17.0 / PetscPowReal(fl->h, 3)};
+    for (int k = 0; k < 2; k++) {
+      int e;
+      (void)frexp(bound[k], &e); /* bound = f 2^e, f in [0.5, 1) */
+      fl->shift_unit[k] = ldexp(1.0, e - 40);
+    }
+  }
   PetscCall(SphKernelSetUp(&fl->kernel, fl->ktype, fl->h));
   PetscFunctionReturn(0);
 }
@@ -119,10 +105,6 @@ PetscErrorCode SphFluidView(SphFluid *fl, PetscViewer v)
   PetscCall(PetscViewerASCIIPrintf(v, "Fluid: WCSPH, %s kernel, h = %.4g m (hfac %.3g), rho0 = %g kg/m^3, c0 = %.4g m/s, gamma = %g, B = %.4g Pa\n", SphKernelTypes[fl->ktype], (double)fl->h, (double)fl->hfac, (double)fl->rho0, (double)fl->c0,
                                    (double)fl->gamma, (double)fl->B));
   PetscCall(PetscViewerASCIIPrintf(v, "  laminar nu = %g m^2/s, artificial viscosity alpha = %g, XSPH eps = %g, density diffusion %s (delta %g)\n", (double)fl->nu, (double)fl->alpha, (double)fl->eps, SphDiffusionTypes[fl->dd], (double)fl->delta));
-  if (fl->pclip) PetscCall(PetscViewerASCIIPrintf(v, "  pressure bounded below at %g Pa (-sph_pressure_min)\n", (double)fl->pmin));
-  if (fl->btmax == 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs without tension (-sph_boundary_tension false)\n"));
-  else if (fl->btmax > 0) PetscCall(PetscViewerASCIIPrintf(v, "  water-boundary pairs with tension bounded at %g B = %.4g Pa (-sph_boundary_tension_max)\n", (double)fl->btmax, (double)(fl->btmax * fl->B)));
-  if (fl->xsph_cont_on) PetscCall(PetscViewerASCIIPrintf(v, "  the water's continuity with its XSPH velocity (-sph_xsph_continuity)\n"));
   PetscFunctionReturn(0);
 }
 
@@ -134,10 +116,11 @@ PetscErrorCode SphFluidDestroy(SphFluid *fl)
     PetscCall(PetscFree3(fl->xf[s], fl->yf[s], fl->zf[s]));
     fl->cap[s] = 0;
   }
-  PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxscr));
+  PetscCall(PetscFree5(fl->jl, fl->mk, fl->gscr, fl->gxscr, fl->gshscr));
   PetscCall(PetscFree2(fl->nfl, fl->cellpairs));
-  PetscCall(PetscFree(fl->gxs));
-  fl->jlcap = fl->wetcap = fl->gxscap = 0;
+  PetscCall(PetscFree2(fl->shift, fl->shiftq));
+  fl->shcap = 0;
+  fl->jlcap = fl->wetcap = 0;
   PetscFunctionReturn(0);
 }
 
@@ -181,9 +164,7 @@ PetscReal SphFluidStableDt(const SphFluid *fl, PetscReal amax, PetscReal mumax, 
 /* bits 3-4: density diffusion 0 none, 1 Molteni-Colagrossi, 2 Fourtakas */
 #define SWEEP_DDBITS(fl) (((fl) >> 3) & 3)
 #define SWEEP_MU         32 /* track max mu for the acoustic time-step limit (first evaluation of a step) */
-#define SWEEP_NBT \
-  64 /* -sph_boundary_tension false or _max: water-boundary tension bounded; compiled into the
-                         table's _nbt half, which the sweep call selects where btmax >= 0 (the index is the other flags) */
+#define SWEEP_SHIFT      64 /* the particle shifting sums (shifting.h), at a step's midpoint evaluation only */
 
 /* A pair's XSPH term in quanta, rounded to the nearest integer, ties to even (so round(-x) =
    -round(x)): adding 1.5 2^52 leaves round(x) in the low 32 bits of the double, for |x| < 2^31,
@@ -198,7 +179,7 @@ static inline uint32_t XSPHQuanta(PetscReal x)
 
 typedef struct {
   SphKernel k;
-  PetscReal support2, h, eta2, alphac0, nu4, xq, dd2, rho0, gB[3], hc1, pbt;
+  PetscReal support2, h, eta2, alphac0, nu4, xq, dd2, rho0, gB[3], hc1, sgq, sdq;
   float     support2f;
 } SweepConst;
 
@@ -207,6 +188,7 @@ typedef struct {
   uint32_t    *xsph;         /* fixed point (fluid.h), summed modulo 2^32: exact and free of overflow's undefined
                       behaviour where the true sum fits in an int32_t (owned particles), finite garbage in
                       the ghosts' scratch, which sums the pairs of a whole sweep */
+  int64_t     *shift;        /* [4 n] grad C and div r (shifting.h) in quanta, with SWEEP_SHIFT */
   const float *P, *ir;       /* p / rho^2 and 1 / rho of each particle, so pairs need no division for them */
   const float *xf, *yf, *zf; /* coordinates in single precision, one array each, for the filter */
 } SweepOut;
@@ -220,15 +202,15 @@ typedef struct {
 static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, const int KT, const int FL, const SphPairSet *A, const SweepOut *oA, PetscInt a0, PetscInt a1, PetscInt awo, const SphPairSet *B, const SweepOut *oB, PetscInt b0,
                                                            PetscInt b1, PetscInt bwo, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
-  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU, NBT = FL & SWEEP_NBT;
+  const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU, SH = FL & SWEEP_SHIFT;
   const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m;
+  int64_t *restrict shb    = oB->shift;
   const float *restrict Pb = oB->P, *restrict irb = oB->ir;
   const PetscInt *restrict kb = B->kind;
   PetscReal *restrict accb = oB->acc, *restrict drb = oB->drho;
   uint32_t *restrict xsb = oB->xsph;
-  PetscReal       mu_max = *mumax;
-  PetscInt        np     = 0;
-  const PetscReal pbt    = C->pbt; /* a local: stores through accb could alias C */
+  PetscReal mu_max       = *mumax;
+  PetscInt  np           = 0;
 
   for (PetscInt i = a0; i < a1; i++) {
     const PetscReal xi = A->x[3 * i], yi = A->x[3 * i + 1], zi = A->x[3 * i + 2];
@@ -257,8 +239,8 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     if (!nh) continue;
     const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
-    const PetscReal Pib = NBT ? PetscMax(Pi, pbt * iri * iri) : Pi; /* i's side of a water-boundary pair */
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0;
+    int64_t         gcx = 0, gcy = 0, gcz = 0, divr = 0;
     uint32_t        sx = 0, sy = 0, sz = 0;
     for (PetscInt h = 0; h < nh; h++) {
       const PetscInt  j  = jl[h];
@@ -275,11 +257,8 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
-      /* pressure, eq. 5, and Monaghan's artificial viscosity; with the boundary tension bounded a
-         water-boundary pair takes max(p, pbt)/rho^2 of each side, pbt = 0 without tension (compiled
-         in only then: the test costs 10 % of the sweep on T1) */
+      /* pressure, eq. 5, and Monaghan's artificial viscosity */
       PetscReal pij = Pi + Pb[j];
-      if (NBT && !(fi & (kb[j] == 0))) pij = Pib + PetscMax(Pb[j], pbt * irb[j] * irb[j]);
       if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx;
@@ -297,6 +276,20 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         bz -= mi * l * dw;
       }
       const PetscInt jw = j - bwo;
+      if (SH) {
+        /* the shifting sums: grad C_i = sum_j V_j F r_ij, div r_i = -sum_j V_j F r_ij^2 (shifting.h),
+           V = m / rho with the masses the water sees; in integer quanta, as XSPH, so that they do not
+           depend on the order of the pairs (lrint rounds ties to even: lrint(-x) = -lrint(x)) */
+        const PetscReal vfj = mj * irb[j] * F * C->sgq, vfi = mi * iri * F * C->sgq, r2d = r2 * C->sdq / C->sgq;
+        gcx += lrint(vfj * dx);
+        gcy += lrint(vfj * dy);
+        gcz += lrint(vfj * dz);
+        divr -= lrint(vfj * r2d);
+        shb[4 * jw] -= lrint(vfi * dx);
+        shb[4 * jw + 1] -= lrint(vfi * dy);
+        shb[4 * jw + 2] -= lrint(vfi * dz);
+        shb[4 * jw + 3] -= lrint(vfi * r2d);
+      }
       accb[3 * jw] += bx;
       accb[3 * jw + 1] += by;
       accb[3 * jw + 2] += bz;
@@ -345,6 +338,12 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
     oA->acc[3 * iw + 1] += ay;
     oA->acc[3 * iw + 2] += az;
     oA->drho[iw] += dr;
+    if (SH) {
+      oA->shift[4 * iw] += gcx;
+      oA->shift[4 * iw + 1] += gcy;
+      oA->shift[4 * iw + 2] += gcz;
+      oA->shift[4 * iw + 3] += divr;
+    }
     if (XS) {
       oA->xsph[3 * iw] += sx;
       oA->xsph[3 * iw + 1] += sy;
@@ -404,32 +403,36 @@ static inline __attribute__((always_inline)) void SweepT(const SweepConst *C, co
 }
 
 typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2], const SweepOut[2], PetscInt *, int *, const PetscInt *, PetscInt *, PetscReal *, PetscLogDouble *);
-/* one instantiation per kernel and flag set: Sweep_KT_FL, and Sweep_KT_FL_nbt with SWEEP_NBT added */
+/* one instantiation per kernel and flag set: Sweep_KT_FL */
 #define SPH_SWEEP_FN(NAME, KT, FL)                                                                                                                                                                 \
   static void NAME(const SweepConst *C, const SphGrid *g, const SphPairSet s[2], const SweepOut o[2], PetscInt *jl, int *mk, const PetscInt *nfl, PetscInt *cp, PetscReal *mu, PetscLogDouble *np) \
   {                                                                                                                                                                                                \
     SweepT(C, g, s, o, KT, FL, jl, mk, nfl, cp, mu, np);                                                                                                                                           \
   }
-#define SPH_SWEEP(KT, FL) SPH_SWEEP_FN(Sweep_##KT##_##FL, KT, FL) SPH_SWEEP_FN(Sweep_##KT##_##FL##_nbt, KT, (FL) | SWEEP_NBT)
-#define SPH_SWEEP_KT(KT)                                                                                                                                                                                                                              \
-  SPH_SWEEP(KT, 0)                                                                                                                                                                                                                                    \
-  SPH_SWEEP(KT, 1)                                                                                                                                                                                                                                    \
-  SPH_SWEEP(KT, 2) SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) \
-      SPH_SWEEP(KT, 16) SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23) SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36)       \
-          SPH_SWEEP(KT, 37) SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49)   \
-              SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55)
+#define SPH_SWEEP(KT, FL) SPH_SWEEP_FN(Sweep_##KT##_##FL, KT, FL)
+#define SPH_SWEEP_KT(KT)                                                                                                                                                                                                                                \
+  SPH_SWEEP(KT, 0)                                                                                                                                                                                                                                      \
+  SPH_SWEEP(KT, 1)                                                                                                                                                                                                                                      \
+  SPH_SWEEP(KT, 2)                                                                                                                                                                                                                                      \
+  SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) SPH_SWEEP(KT, 16)  \
+      SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23) SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37)         \
+          SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50)     \
+              SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55) SPH_SWEEP(KT, 64) SPH_SWEEP(KT, 65) SPH_SWEEP(KT, 66) SPH_SWEEP(KT, 67) SPH_SWEEP(KT, 68) SPH_SWEEP(KT, 69) SPH_SWEEP(KT, 70) SPH_SWEEP(KT, 71) \
+                  SPH_SWEEP(KT, 72) SPH_SWEEP(KT, 73) SPH_SWEEP(KT, 74) SPH_SWEEP(KT, 75) SPH_SWEEP(KT, 76) SPH_SWEEP(KT, 77) SPH_SWEEP(KT, 78) SPH_SWEEP(KT, 79) SPH_SWEEP(KT, 80) SPH_SWEEP(KT, 81) SPH_SWEEP(KT, 82) SPH_SWEEP(KT, 83)               \
+                      SPH_SWEEP(KT, 84) SPH_SWEEP(KT, 85) SPH_SWEEP(KT, 86) SPH_SWEEP(KT, 87)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
-/* S: empty, or _nbt for the instantiations with the boundary tension bounded */
-#define SPH_SWEEP_ROW(KT, S)                                                                                                                                                                                                                            \
-  {                                                                                                                                                                                                                                                     \
-    Sweep_##KT##_0##S, Sweep_##KT##_1##S, Sweep_##KT##_2##S, Sweep_##KT##_3##S, Sweep_##KT##_4##S, Sweep_##KT##_5##S, Sweep_##KT##_6##S, Sweep_##KT##_7##S, Sweep_##KT##_8##S, Sweep_##KT##_9##S, Sweep_##KT##_10##S, Sweep_##KT##_11##S,               \
-        Sweep_##KT##_12##S, Sweep_##KT##_13##S, Sweep_##KT##_14##S, Sweep_##KT##_15##S, Sweep_##KT##_16##S, Sweep_##KT##_17##S, Sweep_##KT##_18##S, Sweep_##KT##_19##S, Sweep_##KT##_20##S, Sweep_##KT##_21##S, Sweep_##KT##_22##S, Sweep_##KT##_23##S, \
-        NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, Sweep_##KT##_32##S, Sweep_##KT##_33##S, Sweep_##KT##_34##S, Sweep_##KT##_35##S, Sweep_##KT##_36##S, Sweep_##KT##_37##S, Sweep_##KT##_38##S, Sweep_##KT##_39##S, Sweep_##KT##_40##S,             \
-        Sweep_##KT##_41##S, Sweep_##KT##_42##S, Sweep_##KT##_43##S, Sweep_##KT##_44##S, Sweep_##KT##_45##S, Sweep_##KT##_46##S, Sweep_##KT##_47##S, Sweep_##KT##_48##S, Sweep_##KT##_49##S, Sweep_##KT##_50##S, Sweep_##KT##_51##S, Sweep_##KT##_52##S, \
-        Sweep_##KT##_53##S, Sweep_##KT##_54##S, Sweep_##KT##_55##S, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL                                                                                                                                      \
+#define SPH_SWEEP_ROW(KT)                                                                                                                                                                                                                                \
+  {                                                                                                                                                                                                                                                      \
+    Sweep_##KT##_0, Sweep_##KT##_1, Sweep_##KT##_2, Sweep_##KT##_3, Sweep_##KT##_4, Sweep_##KT##_5, Sweep_##KT##_6, Sweep_##KT##_7, Sweep_##KT##_8, Sweep_##KT##_9, Sweep_##KT##_10, Sweep_##KT##_11, Sweep_##KT##_12, Sweep_##KT##_13, Sweep_##KT##_14, \
+        Sweep_##KT##_15, Sweep_##KT##_16, Sweep_##KT##_17, Sweep_##KT##_18, Sweep_##KT##_19, Sweep_##KT##_20, Sweep_##KT##_21, Sweep_##KT##_22, Sweep_##KT##_23, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, Sweep_##KT##_32, Sweep_##KT##_33,       \
+        Sweep_##KT##_34, Sweep_##KT##_35, Sweep_##KT##_36, Sweep_##KT##_37, Sweep_##KT##_38, Sweep_##KT##_39, Sweep_##KT##_40, Sweep_##KT##_41, Sweep_##KT##_42, Sweep_##KT##_43, Sweep_##KT##_44, Sweep_##KT##_45, Sweep_##KT##_46, Sweep_##KT##_47,    \
+        Sweep_##KT##_48, Sweep_##KT##_49, Sweep_##KT##_50, Sweep_##KT##_51, Sweep_##KT##_52, Sweep_##KT##_53, Sweep_##KT##_54, Sweep_##KT##_55, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, Sweep_##KT##_64, Sweep_##KT##_65, Sweep_##KT##_66,       \
+        Sweep_##KT##_67, Sweep_##KT##_68, Sweep_##KT##_69, Sweep_##KT##_70, Sweep_##KT##_71, Sweep_##KT##_72, Sweep_##KT##_73, Sweep_##KT##_74, Sweep_##KT##_75, Sweep_##KT##_76, Sweep_##KT##_77, Sweep_##KT##_78, Sweep_##KT##_79, Sweep_##KT##_80,    \
+        Sweep_##KT##_81, Sweep_##KT##_82, Sweep_##KT##_83, Sweep_##KT##_84, Sweep_##KT##_85, Sweep_##KT##_86, Sweep_##KT##_87, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL,   \
+        NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL                                                                                                                           \
   }
-static const SweepFn sweeps[2][2][64] = {{SPH_SWEEP_ROW(0, ), SPH_SWEEP_ROW(0, _nbt)}, {SPH_SWEEP_ROW(1, ), SPH_SWEEP_ROW(1, _nbt)}};
+static const SweepFn sweeps[2][128] = {SPH_SWEEP_ROW(0), SPH_SWEEP_ROW(1)};
 
 PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscBool track_mu)
 {
@@ -443,9 +446,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
     /* neighbour-list scratch and the ghosts' discarded rates: the longest run of 3 cells */
     const PetscInt maxc = SphGridMaxCellCount(g);
     if (3 * maxc > fl->jlcap) {
-      PetscCall(PetscFree4(fl->jl, fl->mk, fl->gscr, fl->gxscr));
+      PetscCall(PetscFree5(fl->jl, fl->mk, fl->gscr, fl->gxscr, fl->gshscr));
       fl->jlcap = 3 * maxc + 64;
-      PetscCall(PetscMalloc4(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 4 * fl->jlcap, &fl->gscr, 3 * fl->jlcap, &fl->gxscr));
+      PetscCall(PetscMalloc5(fl->jlcap, &fl->jl, fl->jlcap, &fl->mk, 4 * fl->jlcap, &fl->gscr, 3 * fl->jlcap, &fl->gxscr, 4 * fl->jlcap, &fl->gshscr));
     }
     PetscCall(PetscArrayzero(fl->gscr, 4 * fl->jlcap)); /* finite, whatever is added to it */
     PetscCall(PetscArrayzero(fl->gxscr, 3 * fl->jlcap));
@@ -459,19 +462,27 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
       PetscCall(PetscArrayzero(out[s].acc, 3 * set[s].n));
       PetscCall(PetscArrayzero(out[s].drho, set[s].n));
       PetscCall(PetscArrayzero(out[s].xsph, 3 * set[s].n));
+      out[s].shift = NULL;
+      if (fl->shift_sums) {
+        if (set[s].n > fl->shcap) {
+          PetscCall(PetscFree2(fl->shift, fl->shiftq));
+          fl->shcap = set[s].n + set[s].n / 50 + 64;
+          PetscCall(PetscMalloc2(4 * fl->shcap, &fl->shift, 4 * fl->shcap, &fl->shiftq));
+        }
+        PetscCall(PetscArrayzero(fl->shiftq, 4 * set[s].n));
+        out[s].shift = fl->shiftq;
+      }
     } else {
-      out[s].acc  = fl->gscr;
-      out[s].drho = fl->gscr + 3 * fl->jlcap;
-      out[s].xsph = (uint32_t *)fl->gxscr;
+      out[s].acc   = fl->gscr;
+      out[s].drho  = fl->gscr + 3 * fl->jlcap;
+      out[s].shift = fl->gshscr;
+      out[s].xsph  = (uint32_t *)fl->gxscr;
     }
     for (PetscInt i = 0; i < set[s].n; i++) {
       const PetscReal ir = 1.0 / set[s].rho[i];
       fl->ir[s][i]       = (float)ir;
       fl->P[s][i]        = (float)(SphFluidPressure(fl, set[s].rho[i]) * ir * ir);
     }
-    if (fl->wall_pmin0) /* their density may lie below rho0: a wall never pulls */
-      for (PetscInt i = 0; i < set[s].n; i++)
-        if (set[s].kind[i] == SPH_KIND_FIXED && fl->P[s][i] < 0) fl->P[s][i] = 0;
     for (PetscInt i = 0; i < set[s].n; i++) {
       fl->xf[s][i] = (float)set[s].x[3 * i];
       fl->yf[s][i] = (float)set[s].x[3 * i + 1];
@@ -497,7 +508,6 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   C.xq        = fl->eps * fl->xsph_q;
   C.dd2       = 2.0 * fl->delta * fl->h * fl->c0;
   C.rho0      = fl->rho0;
-  C.pbt       = fl->btmax > 0 ? -fl->btmax * fl->B : 0.0; /* the lowest pressure of a water-boundary pair's sides */
   for (int d = 0; d < 3; d++) C.gB[d] = fl->rho0 * fl->g[d] / fl->B;
   C.hc1 = 1.0 / fl->gamma;
   if (fl->alpha > 0) flags |= SWEEP_AV;
@@ -505,6 +515,9 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   if (fl->eps > 0) flags |= SWEEP_XSPH;
   if (fl->delta > 0) flags |= ((int)fl->dd) << 3;
   if (track_mu) flags |= SWEEP_MU;
+  else if (fl->shift_sums) flags |= SWEEP_SHIFT;
+  C.sgq      = 1.0 / fl->shift_unit[0];
+  C.sdq      = 1.0 / fl->shift_unit[1];
   fl->mumax  = 0;
   fl->npairs = 0;
   /* the fluid part of each cell (its first particles): boundary particles pair with it alone.
@@ -523,85 +536,15 @@ PetscErrorCode SphFluidComputeRates(SphFluid *fl, const SphGrid *g, const SphPai
   }
   /* the measured load: cells emptied or handed over since the last step must read 0 */
   if (track_mu) PetscCall(PetscArrayzero(fl->cellpairs, g->ncells));
-  sweeps[fl->ktype][fl->btmax >= 0 ? 1 : 0][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
+  sweeps[fl->ktype][flags](&C, g, set, out, fl->jl, fl->mk, fl->nfl, fl->cellpairs, &fl->mumax, &fl->npairs);
   for (PetscInt a = 0; a < g->nactive; a++) fl->nfl[g->active[a]] = 0; /* next step's empty cells read 0 */
+  if (flags & SWEEP_SHIFT)
+    for (PetscInt i = 0; i < set[0].n; i++) {
+      for (int d = 0; d < 3; d++) fl->shift[4 * i + d] = (PetscReal)fl->shiftq[4 * i + d] * fl->shift_unit[0];
+      fl->shift[4 * i + 3] = (PetscReal)fl->shiftq[4 * i + 3] * fl->shift_unit[1];
+    }
   fl->npairs_total += fl->npairs;
   PetscCall(PetscLogFlops(60.0 * fl->npairs));
   PetscCall(PetscLogEventEnd(SPH_FluidPairs, 0, 0, 0, 0));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode SphFluidReserveGhostXSPH(SphFluid *fl, PetscInt ng)
-{
-  PetscFunctionBeginUser;
-  if (ng <= fl->gxscap && fl->gxs) PetscFunctionReturn(0);
-  PetscCall(PetscFree(fl->gxs));
-  fl->gxscap = ng + ng / 10 + 64;
-  PetscCall(PetscMalloc1(3 * fl->gxscap, &fl->gxs));
-  PetscFunctionReturn(0);
-}
-
-/* For each owned water particle i, over every particle j of its 27 cells but the bodies' surface
-   spheres: the part of eq. 4 that the XSPH corrections make, m_j (dv_i - dv_j) . r_ij F(r_ij),
-   dv_j = 0 off the water. Not pair-symmetric (each i sums its own), so the ghosts need only their
-   corrections. The corrections are integers in units of xsph_unit (fluid.h), differenced in double. */
-PetscErrorCode SphFluidXSPHContinuity(SphFluid *fl, const SphGrid *g, const SphPairSet set[2])
-{
-  const SphKernel    *K  = &fl->kernel;
-  const SphKernelType kt = fl->ktype;
-  const PetscReal     s2 = K->support * K->support, xu = fl->xsph_unit;
-  const int32_t      *xsb[2];
-  const float         s2f  = (float)(s2 * (1.0 + 1e-4));
-  PetscReal          *drho = fl->drho[0];
-  PetscInt *restrict jl    = fl->jl;
-  int *restrict mk         = fl->mk;
-  PetscLogDouble npairs    = 0;
-
-  PetscFunctionBeginUser;
-  if (!fl->xsph_cont_on) PetscFunctionReturn(0);
-  PetscCall(PetscLogEventBegin(SPH_FluidXSPH, 0, 0, 0, 0));
-  xsb[0] = fl->xsph[0];
-  xsb[1] = fl->gxs;
-  PetscCheck(SphGridMaxCellCount(g) <= fl->jlcap, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The sweep's scratch holds %" PetscInt_FMT " particles, a cell %" PetscInt_FMT ": run SphFluidComputeRates first", fl->jlcap, SphGridMaxCellCount(g));
-  for (PetscInt a = 0; a < g->nactive_owned; a++) {
-    const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
-    for (PetscInt i = i0; i < i1 && set[0].kind[i] == SPH_KIND_FLUID; i++) { /* the cell's water comes first */
-      const PetscReal xi = set[0].x[3 * i], yi = set[0].x[3 * i + 1], zi = set[0].x[3 * i + 2];
-      const PetscReal ui = xsb[0][3 * i], vi = xsb[0][3 * i + 1], wi = xsb[0][3 * i + 2];
-      const float     xif = fl->xf[0][i], yif = fl->yf[0][i], zif = fl->zf[0][i];
-      PetscReal       d = 0;
-      for (int n = 0; n < 27; n++) {
-        PetscInt          b0, b1;
-        const int         sb     = SphGridNeighbour(g, c, n, &b0, &b1);
-        const SphPairSet *B      = &set[sb];
-        const int32_t    *X      = xsb[sb];
-        const PetscInt    len    = b1 - b0;
-        const float *restrict Xf = fl->xf[sb] + b0, *restrict Yf = fl->yf[sb] + b0, *restrict Zf = fl->zf[sb] + b0;
-        PetscInt nh = 0;
-        /* the sweep's single-precision filter (surface spheres sit far away there), then the exact test */
-        for (PetscInt k = 0; k < len; k++) {
-          const float ex = xif - Xf[k], ey = yif - Yf[k], ez = zif - Zf[k];
-          mk[k] = (ex * ex + ey * ey + ez * ez) < s2f;
-        }
-        for (PetscInt k = 0; k < len; k++) {
-          jl[nh] = b0 + k;
-          nh += mk[k];
-        }
-        for (PetscInt l = 0; l < nh; l++) {
-          const PetscInt  j  = jl[l];
-          const PetscReal dx = xi - B->x[3 * j], dy = yi - B->x[3 * j + 1], dz = zi - B->x[3 * j + 2];
-          const PetscReal r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= s2 || r2 == 0) continue; /* r2 = 0: i itself */
-          const int       w  = B->kind[j] == SPH_KIND_FLUID;
-          const PetscReal du = ui - (w ? X[3 * j] : 0), dv = vi - (w ? X[3 * j + 1] : 0), dw = wi - (w ? X[3 * j + 2] : 0);
-          d += B->m[j] * (du * dx + dv * dy + dw * dz) * SphKernelF(K, kt, PetscSqrtReal(r2));
-          npairs++;
-        }
-      }
-      drho[i] += xu * d;
-    }
-  }
-  PetscCall(PetscLogFlops(20.0 * npairs));
-  PetscCall(PetscLogEventEnd(SPH_FluidXSPH, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

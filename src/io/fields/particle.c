@@ -19,9 +19,6 @@ static void GetPressure(const SphFields *f, const SphIOFieldContext *ctx, void *
   const SphFluid *fl = ctx->fluid;
   PetscReal      *p  = (PetscReal *)buf;
   for (PetscInt i = 0; i < f->n; i++) p[i] = (fl && fl->active) ? SphFluidPressure(fl, f->rho[i]) : 0.0;
-  if (fl && fl->wall_pmin0) /* walls whose pressure the sweep bounds below at 0 (boundary.h) */
-    for (PetscInt i = 0; i < f->n; i++)
-      if (f->kind[i] == SPH_KIND_FIXED) p[i] = PetscMax(p[i], 0.0);
   *data = p;
 }
 

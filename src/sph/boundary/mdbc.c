@@ -9,10 +9,14 @@
    The density is bounded below by rho0 (a wall never pulls the water). The particle keeps its own
    velocity (the wall's, a body's rigid motion).
 
-   Wetness: a particle whose ghost node lies outside the water mirrors nothing, yet would push the
-   water next to it with the water's own pressure term; it acts on the water with its mass times
-   its wetness, a ramp on the kernel sum of all volumes at the ghost node (SPH_MDBC_WET_LO/HI),
-   through bd->meff (boundary.h).
+   Wetness: a wall particle beside or above the free surface mirrors no water, yet it would fill
+   the kernel of the surface water next to it and push that water off the wall with the water's
+   own pressure term (in a still tank, a slosh along the walls). Such a particle acts on the water
+   with its mass times its wetness, through bd->meff (boundary.h): 1 where water lies in front of
+   it on its normal line (within SPH_MDBC_WET_LO spacings of the line), 0 from SPH_MDBC_WET_HI
+   spacings off it, so a wall's row at the waterline is wet and the rows above it are dry. A floor
+   (normal within 45 degrees of the upward vertical) is always wet: water rests on it, and its dry
+   part ahead of a surge still holds and brakes the front (dam break, doc/validation.md).
 
    The surface, from the geometry: a tank wall particle mirrors through the nearest point of the
    water's box (through the face, the edge or the corner: x_g = 2 p - x_b); an obstacle particle
@@ -31,60 +35,16 @@
 
 /* Smallest |det| of the scaled first-order system (English et al. 2022 use 1e-3). */
 #define SPH_MDBC_DET_MIN 1e-3
-/* The wetness ramp, on the kernel sum at the ghost node of water and boundary volumes alike,
-   sum_j V_j W_j: 1 inside the water (the boundary fills what water does not), 0.5 on a flat free
-   surface, 0.68 at a surface particle of the water's lattice, 0.32-0.44 one spacing above it. */
-#define SPH_MDBC_WET_LO 0.5
-#define SPH_MDBC_WET_HI 0.65
+/* The wetness ramp, on the distance from the particle's normal line (through x_b toward its ghost
+   node) to the nearest water particle in front of it [dp], and the floors' cosine to the vertical. */
+#define SPH_MDBC_WET_LO    0.6
+#define SPH_MDBC_WET_HI    1.0
+#define SPH_MDBC_FLOOR_COS 0.7
 
-/* The value carried back from ghost node xg by e = x_b - x_g, from the water of the 27 cells around
-   cell cg (this rank's), and the particle's wetness *wet. */
-static PetscReal GhostValue(const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscReal *wet, PetscLogDouble *npairs)
-{
-  const SphKernel    *K   = &fl->kernel;
-  const SphKernelType kt  = fl->ktype;
-  const PetscReal     s2  = K->support * K->support;
-  PetscReal           rho = fl->rho0;
-  int                 order;
-  SphGhostSums        S;
-  PetscReal           gb = 0; /* the boundary's share of the kernel sum */
-
-  SphGhostSumsZero(&S);
-  for (int n = 0; n < 27; n++) {
-    PetscInt          j0, j1;
-    const SphPairSet *B = &set[SphGridNeighbour(g, cg, n, &j0, &j1)];
-    for (PetscInt j = j0; j < j1 && B->kind[j] == SPH_KIND_FLUID; j++) { /* the fluid comes first in a cell */
-      const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
-      const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-      if (r2 >= s2) continue;
-      const PetscReal rr = PetscSqrtReal(r2);
-      SphGhostSumsAdd(&S, r, SphKernelW(K, kt, rr), SphKernelF(K, kt, rr), B->m[j], B->rho[j]);
-      (*npairs)++;
-    }
-  }
-  /* the boundary's share matters only between no water (dry) and water enough alone (wet) */
-  if (S.A[0] > 0 && S.A[0] < SPH_MDBC_WET_HI) {
-    for (int n = 0; n < 27; n++) {
-      PetscInt          j0, j1;
-      const SphPairSet *B = &set[SphGridNeighbour(g, cg, n, &j0, &j1)];
-      for (PetscInt j = j0; j < j1; j++) { /* the boundary particles: their rest volume (their densities are being set) */
-        const PetscReal r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
-        const PetscReal r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-        if (r2 >= s2 || B->kind[j] == SPH_KIND_FLUID || B->kind[j] == SPH_KIND_SURFACE) continue;
-        gb += B->m[j] * SphKernelW(K, kt, PetscSqrtReal(r2));
-      }
-    }
-  }
-  *wet = S.A[0] > 0 ? PetscMin(1.0, PetscMax(0.0, (S.A[0] + gb / fl->rho0 - SPH_MDBC_WET_LO) / (SPH_MDBC_WET_HI - SPH_MDBC_WET_LO))) : 0.0;
-  {
-    /* the hydrostatic gradient, assumed where the water does not give one */
-    const PetscReal k = fl->rho0 / (fl->c0 * fl->c0), G[3] = {k * fl->g[0], k * fl->g[1], k * fl->g[2]};
-    SphGhostSumsSolve(&S, fl->h, SPH_MDBC_DET_MIN, G, e, &rho, &order);
-  }
-  return PetscMax(rho, fl->rho0);
-}
-
-/* The rule's scratch: ghost nodes in other ranks' cells, sent there (node, offset) and answered. */
+/* The rule's scratch: ghost nodes in other ranks' cells, sent there (node, offset) and answered;
+   and, per evaluation, what the ghost-node sums read: single-precision coordinates of both sets for
+   the distance filter (as the pair sweep's, fluid.c), the water at the head of each cell, and one
+   node's candidate list. */
 typedef struct {
   PetscInt     cap, n;  /* room, and outgoing requests */
   PetscReal   *q;       /* [cap][6] x_g, e */
@@ -94,7 +54,94 @@ typedef struct {
   PetscReal   *rq, *rv; /* [rcap][6] incoming, [rcap][2] their density and wetness */
   PetscReal   *v, *sq;  /* [cap][2] the answers, [cap][6] outgoing in rank order */
   PetscInt    *perm;    /* [cap] outgoing order */
+  float       *xf[2], *yf[2], *zf[2];
+  PetscInt     fcap[2];
+  PetscInt    *nfl, nflcap; /* [ncells] water particles first in each active cell, 0 elsewhere */
+  PetscInt    *jl;          /* [jcap] a node's candidates: index, and set in js */
+  int         *js, *mk;
+  PetscInt     jcap;
 } Mdbc;
+
+/* The value carried back from ghost node xg by e = x_b - x_g, from the water of the cells around
+   cell cg (this rank's) within the kernel's support of xg, and the particle's wetness *wet. */
+static PetscReal GhostValue(Mdbc *M, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscReal *wet, PetscLogDouble *npairs)
+{
+  const SphKernel    *K   = &fl->kernel;
+  const SphKernelType kt  = fl->ktype;
+  const PetscReal     s2  = K->support * K->support;
+  const float         s2f = (float)(s2 * (1.0 + 1e-4)), xgf = (float)xg[0], ygf = (float)xg[1], zgf = (float)xg[2];
+  PetscReal           rho = fl->rho0, lo2[3], hi2[3];
+  int                 order;
+  SphGhostSums        S;
+  PetscInt            nh = 0;
+  PetscInt *restrict jl  = M->jl;
+  int *restrict js = M->js, *restrict mk = M->mk;
+
+  /* squared distances from xg to its cell's lower and upper faces: a neighbour cell farther than
+     the support holds no neighbour */
+  for (int d = 0; d < 3; d++) {
+    const PetscReal u = (xg[d] - g->lo[d]) * g->ics[d], f = u - PetscFloorReal(u);
+    lo2[d] = PetscSqr(f * g->cs[d]);
+    hi2[d] = PetscSqr((1 - f) * g->cs[d]);
+  }
+  SphGhostSumsZero(&S);
+  for (int dz = -1; dz <= 1; dz++)
+    for (int dy = -1; dy <= 1; dy++)
+      for (int dx = -1; dx <= 1; dx++) {
+        const PetscReal dd = (dx < 0 ? lo2[0] : dx > 0 ? hi2[0] : 0) + (dy < 0 ? lo2[1] : dy > 0 ? hi2[1] : 0) + (dz < 0 ? lo2[2] : dz > 0 ? hi2[2] : 0);
+        const int       n  = (dz + 1) * 9 + (dy + 1) * 3 + dx + 1;
+        PetscInt        j0, j1;
+        if (dd >= s2) continue;
+        const int      sb = SphGridNeighbour(g, cg, n, &j0, &j1);
+        const PetscInt nf = M->nfl[cg + g->full[n]]; /* the fluid comes first in a cell */
+        const float   *X = M->xf[sb] + j0, *Y = M->yf[sb] + j0, *Z = M->zf[sb] + j0;
+        /* the single-precision filter over contiguous coordinates, slightly generous; the exact
+           test in double follows */
+        for (PetscInt k = 0; k < nf; k++) {
+          const float ex = X[k] - xgf, ey = Y[k] - ygf, ez = Z[k] - zgf;
+          mk[k] = (ex * ex + ey * ey + ez * ez) < s2f;
+        }
+        for (PetscInt k = 0; k < nf; k++) {
+          jl[nh] = j0 + k;
+          js[nh] = sb;
+          nh += mk[k];
+        }
+      }
+  {
+    /* the unit normal from x_b toward its ghost node, for the wetness */
+    const PetscReal el   = PetscSqrtReal(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    const PetscReal n[3] = {el > 0 ? -e[0] / el : 0, el > 0 ? -e[1] / el : 0, el > 0 ? -e[2] / el : 0};
+    PetscReal       lat2 = PETSC_MAX_REAL;
+    for (PetscInt l = 0; l < nh; l++) {
+      const SphPairSet *B    = &set[js[l]];
+      const PetscInt    j    = jl[l];
+      const PetscReal   r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
+      const PetscReal   r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      if (r2 >= s2) continue;
+      const PetscReal rr = PetscSqrtReal(r2);
+      SphGhostSumsAdd(&S, r, SphKernelW(K, kt, rr), SphKernelF(K, kt, rr), B->m[j], B->rho[j]);
+      (*npairs)++;
+      {
+        /* x_j - x_b = r - e: its part along n (in front of the boundary) and off the line */
+        const PetscReal d[3] = {r[0] - e[0], r[1] - e[1], r[2] - e[2]}, a = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+        if (a > 0) lat2 = PetscMin(lat2, d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - a * a);
+      }
+    }
+    if (fl->gmag > 0 && el > 0 && (n[0] * fl->g[0] + n[1] * fl->g[1] + n[2] * fl->g[2]) < -SPH_MDBC_FLOOR_COS * fl->gmag) *wet = 1.0; /* a floor: water rests on it */
+    else if (el == 0) *wet = nh > 0 ? 1.0 : 0.0;                                                                                      /* on the surface itself: no line (boundary particles lie below it) */
+    else if (lat2 == PETSC_MAX_REAL) *wet = 0.0;
+    else {
+      const PetscReal lat = PetscSqrtReal(PetscMax(lat2, 0.0)) / fl->dp;
+      *wet                = PetscMin(1.0, PetscMax(0.0, (SPH_MDBC_WET_HI - lat) / (SPH_MDBC_WET_HI - SPH_MDBC_WET_LO)));
+    }
+  }
+  {
+    /* the hydrostatic gradient, assumed where the water does not give one */
+    const PetscReal k = fl->rho0 / (fl->c0 * fl->c0), G[3] = {k * fl->g[0], k * fl->g[1], k * fl->g[2]};
+    SphGhostSumsSolve(&S, fl->h, SPH_MDBC_DET_MIN, G, e, &rho, &order);
+  }
+  return PetscMax(rho, fl->rho0);
+}
 
 static PetscErrorCode MdbcDestroy(void **ctx)
 {
@@ -104,6 +151,9 @@ static PetscErrorCode MdbcDestroy(void **ctx)
   if (!M) PetscFunctionReturn(0);
   PetscCall(PetscFree6(M->q, M->idx, M->to, M->v, M->sq, M->perm));
   PetscCall(PetscFree2(M->rq, M->rv));
+  for (int s = 0; s < 2; s++) PetscCall(PetscFree3(M->xf[s], M->yf[s], M->zf[s]));
+  PetscCall(PetscFree(M->nfl));
+  PetscCall(PetscFree3(M->jl, M->js, M->mk));
   PetscCall(PetscFree(*ctx));
   PetscFunctionReturn(0);
 }
@@ -135,6 +185,48 @@ static PetscErrorCode MdbcReserve(Mdbc *M, PetscInt n)
   PetscFunctionReturn(0);
 }
 
+/* What the ghost-node sums of this evaluation read (Mdbc): the sets' coordinates in single
+   precision, each active cell's water count, room for a node's candidates. */
+static PetscErrorCode MdbcPrepare(Mdbc *M, const SphGrid *g, const SphPairSet set[2])
+{
+  PetscFunctionBeginUser;
+  for (int s = 0; s < 2; s++) {
+    const SphPairSet *S = &set[s];
+    if (S->n > M->fcap[s]) {
+      PetscCall(PetscFree3(M->xf[s], M->yf[s], M->zf[s]));
+      M->fcap[s] = S->n + S->n / 50 + 64;
+      PetscCall(PetscMalloc3(M->fcap[s], &M->xf[s], M->fcap[s], &M->yf[s], M->fcap[s], &M->zf[s]));
+    }
+    for (PetscInt i = 0; i < S->n; i++) {
+      M->xf[s][i] = (float)S->x[3 * i];
+      M->yf[s][i] = (float)S->x[3 * i + 1];
+      M->zf[s][i] = (float)S->x[3 * i + 2];
+    }
+  }
+  if (g->ncells > M->nflcap) {
+    PetscCall(PetscFree(M->nfl));
+    M->nflcap = g->ncells;
+    PetscCall(PetscMalloc1(M->nflcap, &M->nfl));
+  }
+  PetscCall(PetscArrayzero(M->nfl, g->ncells));
+  for (PetscInt a = 0; a < g->nactive; a++) {
+    const PetscInt  c = g->active[a];
+    const PetscInt *k = set[a < g->nactive_owned ? 0 : 1].kind + g->start[c];
+    PetscInt        m = 0;
+    while (m < g->count[c] && k[m] == SPH_KIND_FLUID) m++;
+    M->nfl[c] = m;
+  }
+  {
+    const PetscInt need = 27 * SphGridMaxCellCount(g);
+    if (need > M->jcap) {
+      PetscCall(PetscFree3(M->jl, M->js, M->mk));
+      M->jcap = need + need / 10 + 64;
+      PetscCall(PetscMalloc3(M->jcap, &M->jl, M->jcap, &M->js, M->jcap, &M->mk));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, const PetscBool kinds[4])
 {
   PetscLogDouble npairs = 0;
@@ -153,6 +245,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   M    = (Mdbc *)bd->ctx;
   M->n = 0;
   PetscCall(MdbcReserve(M, 64));
+  PetscCall(MdbcPrepare(M, g, set));
   /* local ghost nodes now; the others listed for their cells' owners */
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
     const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
@@ -172,7 +265,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
       for (int d = 0; d < 3; d++) e[d] = xi[d] - xg[d];
       if (g->owner[cg] == g->rank) {
         PetscReal wet;
-        f->rho[i] = GhostValue(fl, g, set, cg, xg, e, &wet, &npairs);
+        f->rho[i] = GhostValue(M, fl, g, set, cg, xg, e, &wet, &npairs);
         if (bd->wetting) bd->meff[i] = wet * f->m[i];
       } else {
         PetscCall(MdbcReserve(M, M->n + 1));
@@ -229,7 +322,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
     const PetscInt   cg = SphGridCellOf(g, xg);
     M->rv[2 * k]        = fl->rho0;
     M->rv[2 * k + 1]    = 0;
-    if (cg >= 0 && g->owner[cg] == g->rank) M->rv[2 * k] = GhostValue(fl, g, set, cg, xg, e, &M->rv[2 * k + 1], &npairs);
+    if (cg >= 0 && g->owner[cg] == g->rank) M->rv[2 * k] = GhostValue(M, fl, g, set, cg, xg, e, &M->rv[2 * k + 1], &npairs);
   }
   {
     PetscInt o = 0, p = 0;
@@ -254,7 +347,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
 const SphBoundaryRuleOps SphBoundaryRuleOps_mdbc = {
     .summary            = "density of the water at the mirrored ghost node, first-order consistent (English et al. 2022)",
     .integrates_density = PETSC_FALSE,
-    .wall_repulsion     = 0.0,
+    .wall_repulsion     = 0.1, /* it takes the water's own pressure, about 0 in a thin jet: as extrapolated walls, nothing else stops a jet running at a wall */
     .wetting            = PETSC_TRUE,
     .per_step           = PETSC_TRUE,
     .Compute            = MdbcCompute,
