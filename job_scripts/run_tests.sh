@@ -6,4 +6,4 @@ bash job_scripts/build.sh
 SPHDEM_MPI_LOCAL=${SPHDEM_MPI_LOCAL:-1} # this machine only: shared memory, oversubscription (env.sh)
 source job_scripts/env.sh
 cd build
-ctest --output-on-failure "$@"
+ctest -j 2 --output-on-failure "$@"

@@ -50,7 +50,7 @@ endfunction()
 # ranks_agree: the same 60 fixed steps of a dam break with an obstacle on 1, 2 and 3 ranks give the
 # same particles (by /id) with position, velocity, density and pressure equal to 1e-9 of each field's
 # scale. With every pair term on (artificial viscosity, laminar viscosity, XSPH, Fourtakas density
-# diffusion) as the scene file sets them.
+# diffusion, the shifting sums), as the default scheme has them.
 set(db ${SPHDEM_SCENES}/dam_break_obstacle.opts)
 sphdem_ranks_agree(ranks_agree)
 

@@ -88,8 +88,7 @@ sphdem_stability_check(dam_break_extrapolated_check scene_stability_dam_break ${
 
 # Steel box thrown down at 2 m/s: lowest corner never deeper in the floor than v sqrt(M/kn)
 # (measured 0.49 of it), at rest on the floor at the end, no water particle deeper than dp/2 inside
-# it in any file (with -sph_body_repulsion 1, set by the scene: with the default 0.1 the impact
-# drives 2 to 6 water particles into the box; see tests/scenes/stability_dense_solid.opts).
+# it in any file (the default scheme's mdbc body layers with the default water-body repulsion).
 sphdem_scene_clean(stability_dense_solid)
 sphdem_stability(dense_solid 2 900)
 sphdem_stability_check(dense_solid_check scene_stability_dense_solid ${stab} dense_solid ${sd}/scene_stability_dense_solid/np2 --size 0.03,0.03,0.03 --density 7800 --throw 2 --dp 0.01)
