@@ -35,23 +35,6 @@
 
 /* Deterministic uniform numbers in [0, 1) from (id, k): splitmix64 of a combined key. */
 
-/* One evaluation exactly as a step of SphTSSolve does it: the domain update (migration, halo
-   build), the ghosts' refresh and the sweep over {owned, ghosts}. f is checked out before and after. */
-static PetscErrorCode Evaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, SphPartition *part, SphHalo *halo, SphFluid *fl, SphFields *f, PetscBool track_mu)
-{
-  SphPairSet set[2];
-
-  PetscFunctionBeginUser;
-  PetscCall(SphParticlesRestoreFields(ps, f));
-  PetscCall(SphDomainUpdate(dom, ps, grid, part, halo, 0));
-  PetscCall(SphParticlesGetFields(ps, f));
-  PetscCall(SphHaloUpdate(halo, f));
-  set[0] = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
-  set[1] = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
-  PetscCall(SphFluidComputeRates(fl, grid, set, track_mu));
-  PetscFunctionReturn(0);
-}
-
 int main(int argc, char **argv)
 {
   MPI_Comm        comm;
@@ -97,7 +80,7 @@ int main(int argc, char **argv)
     /* half of them of one mass, so that the sweep's branch for pairs of equal masses (XSPH) is tested too */
     f.m[k] = fl.rho0 * (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N * (TestUniform(i, 5) < 0.5 ? 1.1 : 1.0 + 0.2 * TestUniform(i, 7));
   }
-  PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &f, PETSC_TRUE));
+  PetscCall(TestEvaluate(&dom, &ps, &grid, &part, &halo, &fl, &f, PETSC_TRUE));
 
   /* brute force over all particles for the owned ones */
   PetscCall(TestGatherAll(comm, &f, N, &G));
@@ -200,7 +183,7 @@ int main(int argc, char **argv)
     const PetscReal m0     = fl.rho0 * (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / N;
     PetscInt64      sum[3] = {0, 0, 0}, gsum[3], amax = 0, gamax;
     for (PetscInt k = 0; k < f.n; k++) f.m[k] = m0;
-    PetscCall(Evaluate(&dom, &ps, &grid, &part, &halo, &fl, &f, PETSC_FALSE));
+    PetscCall(TestEvaluate(&dom, &ps, &grid, &part, &halo, &fl, &f, PETSC_FALSE));
     for (PetscInt k = 0; k < f.n; k++) {
       if (f.kind[k] != SPH_KIND_FLUID) continue;
       for (int d = 0; d < 3; d++) {

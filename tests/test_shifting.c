@@ -17,17 +17,9 @@
 /* The step's set-up, then the midpoint sweep with the shifting sums, then the displacements. */
 static PetscErrorCode Evaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, SphPartition *part, SphHalo *halo, SphFluid *fl, SphShifting *sh, SphFields *f, PetscReal dt)
 {
-  SphPairSet set[2];
-
   PetscFunctionBeginUser;
-  PetscCall(SphParticlesRestoreFields(ps, f));
-  PetscCall(SphDomainUpdate(dom, ps, grid, part, halo, 0));
-  PetscCall(SphParticlesGetFields(ps, f));
-  PetscCall(SphHaloUpdate(halo, f));
-  set[0]         = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
-  set[1]         = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
   fl->shift_sums = PETSC_TRUE;
-  PetscCall(SphFluidComputeRates(fl, grid, set, PETSC_FALSE));
+  PetscCall(TestEvaluate(dom, ps, grid, part, halo, fl, f, PETSC_FALSE));
   fl->shift_sums = PETSC_FALSE;
   PetscCall(SphShiftingCompute(sh, f, fl->shift, dt));
   PetscFunctionReturn(0);

@@ -110,3 +110,18 @@ PetscErrorCode TestCreateRandomParticles(SphParticles *ps, PetscInt N, const Pet
   PetscCall(SphParticlesRestoreFields(ps, &f));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode TestEvaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, SphPartition *part, SphHalo *halo, SphFluid *fl, SphFields *f, PetscBool track_mu)
+{
+  SphPairSet set[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(SphParticlesRestoreFields(ps, f));
+  PetscCall(SphDomainUpdate(dom, ps, grid, part, halo, 0));
+  PetscCall(SphParticlesGetFields(ps, f));
+  PetscCall(SphHaloUpdate(halo, f));
+  set[0] = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
+  set[1] = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
+  PetscCall(SphFluidComputeRates(fl, grid, set, track_mu));
+  PetscFunctionReturn(0);
+}

@@ -27,4 +27,7 @@ PetscErrorCode TestSetUpModules(MPI_Comm, const SphFluid *fl, const PetscReal lo
 /* N particles at TestUniform positions in the box, this rank holding id mod size; sets position,
    id, rank, kind (TestKindOf), and zero velocities; the caller sets the other fields by id. */
 PetscErrorCode TestCreateRandomParticles(SphParticles *, PetscInt N, const PetscReal lo[3], const PetscReal hi[3]);
+/* One evaluation exactly as a step of SphTSSolve does it: the domain update (migration, halo
+   build), the ghosts' refresh and the sweep over {owned, ghosts}. f is checked out before and after. */
+PetscErrorCode TestEvaluate(SphDomain *, SphParticles *, SphGrid *, SphPartition *, SphHalo *, SphFluid *, SphFields *f, PetscBool track_mu);
 #endif
