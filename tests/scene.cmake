@@ -157,7 +157,7 @@ set_tests_properties(scene_help_with_scene PROPERTIES ENVIRONMENT "${SPHDEM_TEST
 # The scheme in force is named in the run log, with the run's own options that changed one of its
 # choices; -sph_scheme paper turns the default scheme's shifting and mdbc walls off.
 add_test(NAME scene_scheme_default COMMAND ${SPHDEM_RUN_EXPECT}
-         "--expect=Scheme: default\n.*artificial viscosity alpha = 0.01, XSPH eps = 0.5, density diffusion fourtakas.*Shifting: dr.*walls mdbc" --
+         "--expect=Scheme: default\n.*artificial viscosity alpha = 0.03, XSPH eps = 0.5, density diffusion fourtakas.*Shifting: dr.*walls mdbc" --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 2)
 add_test(NAME scene_scheme_paper COMMAND ${SPHDEM_RUN_EXPECT}
          "--expect=Scheme: paper, changed by -sph_visc_alpha\n.*artificial viscosity alpha = 0.1, XSPH eps = 0.5, density diffusion none.*Shifting: none.*walls dynamic" --

@@ -12,7 +12,7 @@ static const char *const SchemeOptions[] = {"-sph_boundary_walls", "-sph_boundar
 static const SphScheme Schemes[] = {
     /* English et al. 2022 walls and bodies, Fourtakas et al. 2019 diffusion, Lind et al. 2012 shifting
        (doc/equations.md; doc/validation.md for the measurements that chose them) */
-    {SPH_SCHEME_DEFAULT, "mdbc", "mdbc", SPH_DIFFUSION_FOURTAKAS, 0.1, 0.01, 0.5, PETSC_TRUE},
+    {SPH_SCHEME_DEFAULT, "mdbc", "mdbc", SPH_DIFFUSION_FOURTAKAS, 0.1, 0.03, 0.5, PETSC_TRUE},
     /* eqs. 1-7: continuity, laminar viscosity, XSPH; dynamic boundary particles (section 2.1) */
     {SPH_SCHEME_PAPER, "dynamic", "dynamic", SPH_DIFFUSION_NONE, 0.1, 0.0, 0.5, PETSC_FALSE},
 };
@@ -24,7 +24,7 @@ PetscErrorCode SphSchemeSetFromOptions(SphScheme *sc, MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, NULL, "Numerical scheme options", NULL);
   PetscCall(PetscOptionsEnum("-sph_scheme",
-                             "Numerical scheme: default (modified dynamic boundary on walls and bodies, Fourtakas density diffusion, artificial viscosity 0.01, XSPH, particle shifting) or paper (Qiu et al. 2017, eqs. 1-7, dynamic boundary); "
+                             "Numerical scheme: default (modified dynamic boundary on walls and bodies, Fourtakas density diffusion, artificial viscosity 0.03, XSPH, particle shifting) or paper (Qiu et al. 2017, eqs. 1-7, dynamic boundary); "
                              "each of its choices can be changed by its own option",
                              "SphSchemeSetFromOptions", SphSchemeTypes, (PetscEnum)type, (PetscEnum *)&type, NULL));
   PetscOptionsEnd();
