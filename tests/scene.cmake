@@ -47,6 +47,17 @@ function(sphdem_ranks_agree case)
 endfunction()
 
 # ---------------------------------------------------------------------------------------------------
+# geometry_odd: a tank 1.0 m wide and an obstacle 0.12 m wide at dp = 0.0393 m (no whole numbers of
+# dp) on 2 ranks: the walls on the tank's faces, the obstacle inside its box, the water's columns
+# centred (check_geometry.py), and the log's report of what the lattice cannot match.
+sphdem_scene_clean(geometry_odd)
+sphdem_scene_run(geometry_odd run 2 60 EXPECT "built: walls on the tank's faces, 0.5109 m high.*the water's 25 x 15 columns of dp leave 0.00875 m and 0.00525 m.*built: obstacle 0 as given, its particles 0.04 x 0.04 x 0.0433333 m apart"
+                 -options_file ${SPHDEM_SCENES}/geometry_odd.opts)
+add_test(NAME scene_geometry_odd_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_geometry.py
+         ${SPHDEM_SCENE_OUT}/scene_geometry_odd/run --dp 0.0393 --tank 0,0,0,1.0,0.6,0.5 --layers 4 --obstacle 0.6,0.2,0,0.72,0.4,0.13)
+set_tests_properties(scene_geometry_odd_check PROPERTIES FIXTURES_REQUIRED scene_geometry_odd TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------------
 # ranks_agree: the same 60 fixed steps of a dam break with an obstacle on 1, 2 and 3 ranks give the
 # same particles (by /id) with position, velocity, density and pressure equal to 1e-9 of each field's
 # scale. With every pair term on (artificial viscosity, laminar viscosity, XSPH, Fourtakas density

@@ -71,13 +71,16 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
     }
   }
   for (int d = 0; d < 3; d++) sc->anchor[d] = sc->has_tank ? sc->tank_origin[d] : (sc->nfluid ? sc->fluid[d] : sc->obstacle[d]);
-  /* A tank whose width is not a whole number of dp: the nearest whole number n of columns, centred
-     across it (x and y), so the water and walls are as symmetric as the tank and the water as wide
-     as it can be (n dp within dp/2 of the width). Laid from its corner, the water of a 150 mm tank at
-     dp = 4 mm (37.5 dp) ended 2 mm from one wall and 4 mm from the other, and a block centred in the
-     tank had 3 and 5 mm of gap beside its faces: the rising block drifted 20 mm and tilted. */
+  /* With a tank, its walls stand on the faces the options give, whatever dp, and the water fills the
+     whole columns of dp that fit inside: n = floor(L / dp) across x and y, centred, so the water and
+     walls are as symmetric as the tank (laid from one corner, the water of a 150 mm tank at dp = 4 mm
+     ended 2 mm from one wall and 4 mm from the other, and a block centred in the tank drifted), and
+     whole layers up from the floor; the side walls rise in whole layers to within dp/2 of the top. */
   if (sc->has_tank)
-    for (int d = 0; d < 2; d++) sc->anchor[d] += 0.5 * (sc->tank_size[d] - sc->dp * PetscFloorReal(sc->tank_size[d] / sc->dp + 0.5));
+    for (int d = 0; d < 3; d++) {
+      sc->ncol[d] = (PetscInt)PetscFloorReal(sc->tank_size[d] / sc->dp + (d < 2 ? 1e-6 : 0.5)); /* the walls' top: the nearest whole layer */
+      if (d < 2) sc->anchor[d] += 0.5 * (sc->tank_size[d] - sc->dp * sc->ncol[d]);
+    }
   PetscFunctionReturn(0);
 }
 
@@ -106,20 +109,52 @@ static PetscBool InIBox(const IBox *b, const PetscInt i[3])
   return PETSC_TRUE;
 }
 
-/* Outer lattice box of the tank walls, and its inner (water) box. */
+/* The tank's lattice: index boxes of its walls' outer extent and of the water inside. The inner
+   columns are the water's lattice (anchor + (i + 1/2) dp); the walls' layers, at negative indices
+   and beyond the last column, are laid from the tank's faces (TankCoord). */
 static void TankLattice(const SphScene *sc, IBox *outer, IBox *inner)
 {
-  PetscReal B[6];
   for (int d = 0; d < 3; d++) {
-    B[d]     = sc->tank_origin[d];
-    B[3 + d] = sc->tank_origin[d] + sc->tank_size[d];
+    inner->lo[d] = 0;
+    inner->hi[d] = sc->ncol[d] - 1;
+    outer->lo[d] = -sc->layers;
+    outer->hi[d] = sc->ncol[d] - 1 + (d < 2 ? sc->layers : 0);
   }
-  *inner = BoxLattice(sc, B);
-  *outer = *inner;
-  for (int d = 0; d < 3; d++) {
-    outer->lo[d] -= sc->layers;
-    outer->hi[d] += (d < 2 ? sc->layers : 0);
-  }
+}
+
+/* Coordinate of tank lattice index j in direction d: the water's columns inside, the walls' layers
+   dp/2, 3dp/2, ... behind the faces outside. */
+static PetscReal TankCoord(const SphScene *sc, int d, PetscInt j)
+{
+  if (j < 0) return sc->tank_origin[d] + (j + 0.5) * sc->dp;
+  if (j >= sc->ncol[d]) return sc->tank_origin[d] + sc->tank_size[d] + (j - sc->ncol[d] + 0.5) * sc->dp;
+  return sc->anchor[d] + (j + 0.5) * sc->dp;
+}
+
+/* An obstacle's boundary lattice in direction d: m columns of spacing s across its width, the first
+   and last s/2 inside its faces, so that it stands where the options put it; s = w / round(w / dp),
+   dp itself where the width w is a whole number of dp. */
+static void ObstacleColumns(const SphScene *sc, const PetscReal *B, int d, PetscInt *m, PetscReal *s)
+{
+  const PetscReal w = B[3 + d] - B[d];
+  *m                = PetscMax(1, (PetscInt)PetscFloorReal(w / sc->dp + 0.5));
+  *s                = w / *m;
+}
+
+static PetscBool InBox(const PetscReal *B, const PetscReal x[3], PetscReal widen)
+{
+  for (int d = 0; d < 3; d++)
+    if (x[d] < B[d] - widen || x[d] > B[3 + d] + widen) return PETSC_FALSE;
+  return PETSC_TRUE;
+}
+
+/* A point of an obstacle that the tank's walls or floor hold already. */
+static PetscBool InTankWalls(const SphScene *sc, const PetscReal x[3])
+{
+  if (!sc->has_tank) return PETSC_FALSE;
+  for (int d = 0; d < 3; d++)
+    if (x[d] < sc->tank_origin[d] || (d < 2 && x[d] > sc->tank_origin[d] + sc->tank_size[d])) return PETSC_TRUE;
+  return PETSC_FALSE;
 }
 
 PetscErrorCode SphSceneWallBoxes(const SphScene *sc, PetscInt *n, PetscReal box[])
@@ -127,14 +162,13 @@ PetscErrorCode SphSceneWallBoxes(const SphScene *sc, PetscInt *n, PetscReal box[
   PetscFunctionBeginUser;
   *n = 0;
   if (sc->has_tank) {
-    IBox      outer, inner;
-    PetscReal Bo[6], Bi[6]; /* outer and inner (water) box */
-    TankLattice(sc, &outer, &inner);
+    PetscReal       Bo[6], Bi[6]; /* outer and inner (water) box */
+    const PetscReal t = sc->layers * sc->dp;
     for (int d = 0; d < 3; d++) {
-      Bo[d]     = sc->anchor[d] + outer.lo[d] * sc->dp;
-      Bo[3 + d] = sc->anchor[d] + (outer.hi[d] + 1) * sc->dp;
-      Bi[d]     = sc->anchor[d] + inner.lo[d] * sc->dp;
-      Bi[3 + d] = sc->anchor[d] + (inner.hi[d] + 1) * sc->dp;
+      Bi[d]     = sc->tank_origin[d];
+      Bi[3 + d] = sc->tank_origin[d] + (d < 2 ? sc->tank_size[d] : sc->ncol[2] * sc->dp);
+      Bo[d]     = Bi[d] - t;
+      Bo[3 + d] = Bi[3 + d] + (d < 2 ? t : 0);
     }
     /* the floor under the whole tank, then the sides x lo, x hi, y lo, y hi from it to the top */
     for (int k = 0; k < 5; k++) {
@@ -150,13 +184,8 @@ PetscErrorCode SphSceneWallBoxes(const SphScene *sc, PetscInt *n, PetscReal box[
     }
     *n = 5;
   }
-  for (PetscInt b = 0; b < sc->nobstacle; b++, (*n)++) {
-    const IBox o = BoxLattice(sc, &sc->obstacle[6 * b]);
-    for (int d = 0; d < 3; d++) {
-      box[6 * *n + d]     = sc->anchor[d] + o.lo[d] * sc->dp;
-      box[6 * *n + 3 + d] = sc->anchor[d] + (o.hi[d] + 1) * sc->dp;
-    }
-  }
+  for (PetscInt b = 0; b < sc->nobstacle; b++, (*n)++)
+    for (int d = 0; d < 6; d++) box[6 * *n + d] = sc->obstacle[6 * b + d];
   PetscFunctionReturn(0);
 }
 
@@ -169,7 +198,6 @@ static PetscBool IsTankWall(const SphScene *sc, const IBox *outer, const IBox *i
 PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
 {
   PetscReal lo[3], hi[3];
-  IBox      outer, inner;
 
   PetscFunctionBeginUser;
   /* A fluid particle dp/2 from a wall sees 2h - dp/2 into it: that many layers make its kernel whole,
@@ -180,13 +208,11 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
     lo[d] = PETSC_MAX_REAL;
     hi[d] = -PETSC_MAX_REAL;
   }
-  if (sc->has_tank) {
-    TankLattice(sc, &outer, &inner);
+  if (sc->has_tank)
     for (int d = 0; d < 3; d++) {
-      lo[d] = PetscMin(lo[d], sc->anchor[d] + (outer.lo[d] + 0.5) * sc->dp - 0.5 * sc->dp);
-      hi[d] = PetscMax(hi[d], PetscMax(sc->tank_origin[d] + sc->tank_size[d], sc->anchor[d] + (outer.hi[d] + 1.0) * sc->dp));
+      lo[d] = PetscMin(lo[d], sc->tank_origin[d] - sc->layers * sc->dp);
+      hi[d] = PetscMax(hi[d], sc->tank_origin[d] + sc->tank_size[d] + (d < 2 ? sc->layers * sc->dp : 0));
     }
-  }
   for (PetscInt b = 0; b < sc->nfluid + sc->nobstacle; b++) {
     const PetscReal *B = b < sc->nfluid ? &sc->fluid[6 * b] : &sc->obstacle[6 * (b - sc->nfluid)];
     for (int d = 0; d < 3; d++) {
@@ -297,13 +323,12 @@ static PetscErrorCode EmitterPush(Emitter *em, const SphScene *sc, const SphFlui
 static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
 {
   Emitter        em    = *e;
-  IBox           outer = {{0}, {0}}, inner = {{0}, {0}}, obs[SPH_MAX_BOXES], flu[SPH_MAX_BOXES];
+  IBox           outer = {{0}, {0}}, inner = {{0}, {0}}, flu[SPH_MAX_BOXES];
   PetscInt       i[3];
   PetscInt64     n0;
   const PetscInt nb = sc->bodies ? sc->bodies->n : 0;
 
   PetscFunctionBeginUser;
-  for (PetscInt b = 0; b < sc->nobstacle; b++) obs[b] = BoxLattice(sc, &sc->obstacle[6 * b]);
   for (PetscInt b = 0; b < sc->nfluid; b++) flu[b] = BoxLattice(sc, &sc->fluid[6 * b]);
   /* tank walls: boundary particles exist for the fluid only (the DEM's walls are planes) */
   if (sc->has_tank && sc->nfluid) {
@@ -311,28 +336,37 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
     for (i[2] = outer.lo[2]; i[2] <= inner.hi[2]; i[2]++)
       for (i[1] = outer.lo[1]; i[1] <= outer.hi[1]; i[1]++)
         for (i[0] = outer.lo[0]; i[0] <= outer.hi[0]; i[0]++)
-          if (IsTankWall(sc, &outer, &inner, i)) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FIXED));
+          if (IsTankWall(sc, &outer, &inner, i)) {
+            const PetscReal x[3] = {TankCoord(sc, 0, i[0]), TankCoord(sc, 1, i[1]), TankCoord(sc, 2, i[2])};
+            PetscCall(EmitterPushPoint(&em, sc, fl, x, SPH_KIND_FIXED, -1, NULL, fl->rho0 * sc->dp * sc->dp * sc->dp));
+          }
   }
   sc->nwall_particles = (PetscInt)em.id;
-  /* obstacles: the outer `layers` lattice layers of each box */
+  /* obstacles: the outer `layers` layers of each box's own lattice (ObstacleColumns), but what the
+     tank's walls or an earlier obstacle hold; each particle has the mass of its cell's water */
   n0 = em.id;
   for (PetscInt b = 0; b < (sc->nfluid ? sc->nobstacle : 0); b++) {
-    const IBox *o = &obs[b];
-    for (i[2] = o->lo[2]; i[2] <= o->hi[2]; i[2]++)
-      for (i[1] = o->lo[1]; i[1] <= o->hi[1]; i[1]++)
-        for (i[0] = o->lo[0]; i[0] <= o->hi[0]; i[0]++) {
+    const PetscReal *B = &sc->obstacle[6 * b];
+    PetscInt         m[3], k[3];
+    PetscReal        s[3];
+    for (int d = 0; d < 3; d++) ObstacleColumns(sc, B, d, &m[d], &s[d]);
+    for (k[2] = 0; k[2] < m[2]; k[2]++)
+      for (k[1] = 0; k[1] < m[1]; k[1]++)
+        for (k[0] = 0; k[0] < m[0]; k[0]++) {
           PetscBool shell = PETSC_FALSE, dup = PETSC_FALSE;
-          for (int d = 0; d < 3; d++)
-            if (i[d] - o->lo[d] < sc->layers || o->hi[d] - i[d] < sc->layers) shell = PETSC_TRUE;
-          if (!shell || IsTankWall(sc, &outer, &inner, i)) continue;
-          if (sc->has_tank && i[2] < inner.lo[2]) continue;
-          for (PetscInt c = 0; c < b; c++)
-            if (InIBox(&obs[c], i)) dup = PETSC_TRUE;
-          if (!dup) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FIXED));
+          PetscReal x[3];
+          for (int d = 0; d < 3; d++) {
+            if (k[d] < sc->layers || m[d] - 1 - k[d] < sc->layers) shell = PETSC_TRUE;
+            x[d] = B[d] + (k[d] + 0.5) * s[d];
+          }
+          if (!shell || InTankWalls(sc, x)) continue;
+          for (PetscInt c = 0; c < b && !dup; c++) dup = InBox(&sc->obstacle[6 * c], x, 0);
+          if (!dup) PetscCall(EmitterPushPoint(&em, sc, fl, x, SPH_KIND_FIXED, -1, NULL, fl->rho0 * s[0] * s[1] * s[2]));
         }
   }
   sc->nobstacle_particles = (PetscInt)(em.id - n0);
-  /* water: lattice points of the blocks outside walls, obstacles and earlier blocks */
+  /* water: lattice points of the blocks outside walls, obstacles and earlier blocks, and no closer
+     than dp/2 to an obstacle's or a body's surface (the lattice's own gap) */
   n0 = em.id;
   for (PetscInt b = 0; b < sc->nfluid; b++) {
     const IBox *o = &flu[b];
@@ -340,16 +374,12 @@ static PetscErrorCode Emit(SphScene *sc, const SphFluid *fl, Emitter *e)
       for (i[1] = o->lo[1]; i[1] <= o->hi[1]; i[1]++)
         for (i[0] = o->lo[0]; i[0] <= o->hi[0]; i[0]++) {
           PetscBool skip = IsTankWall(sc, &outer, &inner, i);
-          for (PetscInt c = 0; c < sc->nobstacle && !skip; c++)
-            if (InIBox(&obs[c], i)) skip = PETSC_TRUE;
+          PetscReal x[3];
+          for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
+          for (PetscInt c = 0; c < sc->nobstacle && !skip; c++) skip = InBox(&sc->obstacle[6 * c], x, 0.5 * sc->dp * (1 - 1e-6));
           for (PetscInt c = 0; c < b && !skip; c++)
             if (InIBox(&flu[c], i)) skip = PETSC_TRUE;
-          if (!skip && nb) {
-            /* no water inside a body or closer than dp/2 to its surface (the lattice's own gap) */
-            PetscReal x[3];
-            for (int d = 0; d < 3; d++) x[d] = sc->anchor[d] + (i[d] + 0.5) * sc->dp;
-            skip = SphBodiesExclude(sc->bodies, x, 0.5 * sc->dp * (1 - 1e-6));
-          }
+          if (!skip && nb) skip = SphBodiesExclude(sc->bodies, x, 0.5 * sc->dp * (1 - 1e-6));
           if (!skip) PetscCall(EmitterPush(&em, sc, fl, i, SPH_KIND_FLUID));
         }
   }
@@ -424,9 +454,22 @@ PetscErrorCode SphSceneView(SphScene *sc, PetscViewer v)
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(v, "Scene: dp = %g m, %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall, %" PetscInt_FMT " obstacle and %" PetscInt_FMT " body particles (%" PetscInt_FMT " in all), %" PetscInt_FMT " boundary layers\n",
                                    (double)sc->dp, sc->nfluid_particles, sc->nwall_particles, sc->nobstacle_particles, sc->nbody_particles, sc->nfluid_particles + sc->nwall_particles + sc->nobstacle_particles + sc->nbody_particles, sc->layers));
-  if (sc->has_tank)
+  if (sc->has_tank) {
     PetscCall(PetscViewerASCIIPrintf(v, "  open-top tank: inner corner (%g, %g, %g) m, size %g x %g x %g m\n", (double)sc->tank_origin[0], (double)sc->tank_origin[1], (double)sc->tank_origin[2], (double)sc->tank_size[0], (double)sc->tank_size[1],
                                      (double)sc->tank_size[2]));
+    /* what the lattice cannot match exactly: the water's gap to the side walls, the walls' top */
+    const PetscReal gx = 0.5 * (sc->tank_size[0] - sc->ncol[0] * sc->dp), gy = 0.5 * (sc->tank_size[1] - sc->ncol[1] * sc->dp), hz = sc->ncol[2] * sc->dp;
+    if (gx > 1e-6 * sc->dp || gy > 1e-6 * sc->dp || sc->tank_size[2] - hz > 1e-6 * sc->dp)
+      PetscCall(PetscViewerASCIIPrintf(v, "  built: walls on the tank's faces, %g m high; the water's %" PetscInt_FMT " x %" PetscInt_FMT " columns of dp leave %g m and %g m beside the x and y walls (%.2f and %.2f dp)\n", (double)hz, sc->ncol[0],
+                                       sc->ncol[1], (double)gx, (double)gy, (double)(gx / sc->dp), (double)(gy / sc->dp)));
+  }
+  for (PetscInt b = 0; b < sc->nobstacle; b++) {
+    PetscInt  m[3];
+    PetscReal s[3];
+    for (int d = 0; d < 3; d++) ObstacleColumns(sc, &sc->obstacle[6 * b], d, &m[d], &s[d]);
+    if (PetscAbsReal(s[0] - sc->dp) > 1e-6 * sc->dp || PetscAbsReal(s[1] - sc->dp) > 1e-6 * sc->dp || PetscAbsReal(s[2] - sc->dp) > 1e-6 * sc->dp)
+      PetscCall(PetscViewerASCIIPrintf(v, "  built: obstacle %" PetscInt_FMT " as given, its particles %g x %g x %g m apart (dp %g m)\n", b, (double)s[0], (double)s[1], (double)s[2], (double)sc->dp));
+  }
   PetscCall(
       PetscViewerASCIIPrintf(v, "  %" PetscInt_FMT " fluid block(s), deepest %g m; %" PetscInt_FMT " obstacle(s); gravity (%g, %g, %g) m/s^2\n", sc->nfluid, (double)sc->depth, sc->nobstacle, (double)sc->g[0], (double)sc->g[1], (double)sc->g[2]));
   PetscCall(PetscViewerASCIIPrintf(v, "  domain [%g, %g] x [%g, %g] x [%g, %g] m\n", (double)sc->domain_lo[0], (double)sc->domain_hi[0], (double)sc->domain_lo[1], (double)sc->domain_hi[1], (double)sc->domain_lo[2], (double)sc->domain_hi[2]));
