@@ -46,6 +46,7 @@ configure_file(${PROJECT_SOURCE_DIR}/include/sphdem/version.h.in ${PROJECT_BINAR
 # registry, so the list is globbed.
 file(GLOB_RECURSE SPHDEM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
 list(REMOVE_ITEM SPHDEM_SOURCES ${PROJECT_SOURCE_DIR}/src/driver/main.c)
+list(FILTER SPHDEM_SOURCES EXCLUDE REGEX "/src/tools/")
 add_library(sphdemlib STATIC ${SPHDEM_SOURCES})
 set_target_properties(sphdemlib PROPERTIES OUTPUT_NAME sphdem)
 target_include_directories(sphdemlib PUBLIC
@@ -62,6 +63,15 @@ endif()
 
 add_executable(sphdem src/driver/main.c)
 target_link_libraries(sphdem PRIVATE sphdemlib)
+
+# The pair terms' arithmetic ceiling on one core (job_scripts/bench_pairs.sh), built with the
+# library's flags so that it measures what this build of the sweep could reach.
+add_executable(sphdem_pair_ceiling src/tools/pair_ceiling.c)
+target_link_libraries(sphdem_pair_ceiling PRIVATE PkgConfig::PETSC MPI::MPI_C m)
+target_compile_options(sphdem_pair_ceiling PRIVATE -Wall -Wextra -Wno-unused-parameter)
+if(SPHDEM_NATIVE)
+  target_compile_options(sphdem_pair_ceiling PRIVATE -march=native)
+endif()
 
 # Install: the binary, the library and its headers, the examples, and a CMake package
 # (find_package(sphdem) gives sphdem::sphdemlib).
