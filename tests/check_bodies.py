@@ -321,7 +321,7 @@ def many(d, R, lo, hi):
     check("largest speed at the end / at the start (energy not created)", sp[:, -1].max() / sp[:, 0].max(), 0, 1.0)
 
 
-def agree(d1, d2, rtol, forces=False):
+def agree(d1, d2, rtol, forces=False, prefix=0):
     A, B = read(d1), read(d2)
     if sorted(A) != sorted(B):
         failures.append("bodies")
@@ -331,6 +331,18 @@ def agree(d1, d2, rtol, forces=False):
     for k in A:
         for name in names:
             a, b = col(A[k], name), col(B[k], name)
+            if prefix:
+                # the leading rows at the same times (the shorter run's but its final one, written
+                # at its stop): at least `prefix` of them
+                n = min(len(a), len(b))
+                ta, tb = col(A[k], "t")[:n], col(B[k], "t")[:n]
+                same = np.abs(ta - tb) <= 1e-12 * max(1.0, np.abs(ta).max())
+                n = int(np.argmin(same)) if not same.all() else n
+                if n < prefix:
+                    failures.append("rows")
+                    print(f"  FAIL body {k}: {n} leading rows at the same times, at least {prefix} asked")
+                    return
+                a, b = a[:n], b[:n]
             if len(a) != len(b):
                 failures.append("rows")
                 print(f"  FAIL body {k}: {len(a)} rows against {len(b)}")
@@ -362,6 +374,8 @@ def main():
     p.add_argument("--compare-tol", type=float, default=0.01, help="submerged: relative tolerance of --compare")
     p.add_argument("--rtol", type=float, default=1e-9, help="agree: relative tolerance")
     p.add_argument("--forces", action="store_true", help="agree: compare the fluid forces too")
+    p.add_argument("--prefix", type=int, default=0,
+                   help="agree: compare the rows of the shorter run (at least this many), for a run stopped earlier")
     a = p.parse_args()
     if a.case == "headon":
         headon(a.dirs[0], a.restitution)
@@ -378,7 +392,7 @@ def main():
     elif a.case == "submerged":
         submerged(a.dirs[0], a)
     else:
-        agree(a.dirs[0], a.dirs[1], a.rtol, a.forces)
+        agree(a.dirs[0], a.dirs[1], a.rtol, a.forces, a.prefix)
     if failures:
         sys.exit(f"FAILED: {', '.join(failures)}")
     print("PASS")

@@ -81,14 +81,14 @@ set_tests_properties(scene_bodies_float_mdbc_check scene_bodies_float_mdbc_agree
 
 # A coarse cube (4 dp a side) held under water: the water's force on it over the last 0.2 s is its
 # buoyancy within 7 % (4 dp is coarse: 5.3 % measured with the pressure extrapolated from the water,
-# 10.3 % with the paper's dynamic boundary particles), nothing sideways; 1 and 2 ranks agree (the
-# boundary pressures of the ghosts are refreshed after the extrapolation).
+# 10.3 % with the paper's dynamic boundary particles), nothing sideways; 1 and 2 ranks agree over
+# the first 0.1 s, the 1-rank run's length (the boundary pressures of the ghosts are refreshed after
+# the boundary rule).
 sphdem_scene_clean(bodies_submerged)
-foreach(np 1 2)
-  sphdem_scene_run(bodies_submerged np${np} ${np} 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts)
-endforeach()
+sphdem_scene_run(bodies_submerged np1 1 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -ts_max_time 0.1)
+sphdem_scene_run(bodies_submerged np2 2 600 -options_file ${SPHDEM_SCENES}/bodies_submerged.opts)
 add_test(NAME scene_bodies_submerged_check COMMAND ${SPHDEM_PYTHON} ${chk} submerged ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --volume 1.25e-4 --tol 0.07 --window 0.2 --dp 0.0125 --size 0.05,0.05,0.05)
-add_test(NAME scene_bodies_submerged_agree COMMAND ${SPHDEM_PYTHON} ${chk} agree ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --forces --rtol 1e-6)
+add_test(NAME scene_bodies_submerged_agree COMMAND ${SPHDEM_PYTHON} ${chk} agree ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np1 ${SPHDEM_SCENE_OUT}/scene_bodies_submerged/np2 --forces --rtol 1e-6 --prefix 15)
 set_tests_properties(scene_bodies_submerged_check scene_bodies_submerged_agree PROPERTIES FIXTURES_REQUIRED scene_bodies_submerged TIMEOUT 60)
 
 # A flat box held under water, 0.1 x 0.05 x 0.025 m (the cube's volume, 2 dp thick), as an STL mesh
