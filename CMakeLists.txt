@@ -57,6 +57,13 @@ target_include_directories(sphdemlib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS} ${METIS_
 target_compile_definitions(sphdemlib PUBLIC ${HDF5_DEFINITIONS})
 target_link_libraries(sphdemlib PUBLIC PkgConfig::PETSC ${HDF5_C_LIBRARIES} MPI::MPI_C ${METIS_LIBRARY} m)
 target_compile_options(sphdemlib PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# OpenMP's simd reductions (no threads, no runtime): the loops that sum over a particle's neighbours
+# vectorise without -ffast-math, in an order fixed by the neighbour list.
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-fopenmp-simd SPHDEM_HAVE_OPENMP_SIMD)
+if(SPHDEM_HAVE_OPENMP_SIMD)
+  target_compile_options(sphdemlib PUBLIC -fopenmp-simd)
+endif()
 if(SPHDEM_NATIVE)
   target_compile_options(sphdemlib PRIVATE -march=native)
 endif()

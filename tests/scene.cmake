@@ -47,6 +47,20 @@ function(sphdem_ranks_agree case)
 endfunction()
 
 # ---------------------------------------------------------------------------------------------------
+# boundary_velocity: the dam break with an obstacle in a viscous liquid (nu = 5e-3 m^2/s) with
+# -sph_boundary_velocity noslip, own and freeslip: the walls' shear orders the kinetic energy after
+# 60 steps (check_wall_shear.py; measured -6.5 % and +6.9 % of own's); with noslip 1, 2 and 3 ranks
+# agree (ranks_agree_noslip: the mirrored velocities of ghost nodes on other ranks come back with
+# their densities); a rule without ghost nodes refuses the option.
+sphdem_scene_clean(boundary_velocity)
+foreach(m noslip own freeslip)
+  sphdem_scene_run(boundary_velocity ${m} 2 120 -options_file ${SPHDEM_SCENES}/dam_break_obstacle.opts -sph_nu 5e-3 -sph_boundary_velocity ${m})
+endforeach()
+set(bv ${SPHDEM_SCENE_OUT}/scene_boundary_velocity)
+add_test(NAME scene_boundary_velocity_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_wall_shear.py ${bv}/noslip ${bv}/own ${bv}/freeslip --margin 0.03)
+set_tests_properties(scene_boundary_velocity_check PROPERTIES FIXTURES_REQUIRED scene_boundary_velocity TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------------
 # geometry_odd: a tank 1.0 m wide and an obstacle 0.12 m wide at dp = 0.0393 m (no whole numbers of
 # dp) on 2 ranks: the walls on the tank's faces, the obstacle inside its box, the water's columns
 # centred (check_geometry.py), and the log's report of what the lattice cannot match.
@@ -76,6 +90,8 @@ set_tests_properties(scene_ranks_agree_molteni_np1 PROPERTIES FIXTURES_SETUP "sc
 # The modified dynamic boundary on the walls and the obstacle: ghost nodes in another rank's cells are
 # answered by that rank, so the three runs agree.
 sphdem_ranks_agree(ranks_agree_mdbc -sph_boundary_walls mdbc)
+# With the walls' mirrored velocities (-sph_boundary_velocity noslip, see boundary_velocity above).
+sphdem_ranks_agree(ranks_agree_noslip -sph_boundary_velocity noslip)
 
 # Repartitions during the run (a load-imbalance threshold every check exceeds, a check every 5 steps):
 # the cell map changes and particles migrate mid-run; the result must still be the 1-rank one.
@@ -175,6 +191,8 @@ add_test(NAME scene_scheme_paper COMMAND ${SPHDEM_RUN_EXPECT}
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 2 -sph_scheme paper -sph_visc_alpha 0.1)
 set_tests_properties(scene_scheme_default scene_scheme_paper PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
 sphdem_scene_bad(scheme_unknown "Unknown option dualsph for -sph_scheme" ${tiny} -sph_scheme dualsph)
+sphdem_scene_bad(boundary_velocity_dynamic "-sph_boundary_velocity noslip needs ghost nodes, which the rule dynamic of the walls does not make: use -sph_boundary_walls mdbc"
+                 ${tiny} -sph_boundary_walls dynamic -sph_boundary_velocity noslip)
 
 # partition_load: the load the partition balances. The rising block at dp = 8 mm on 2 ranks (tall dry
 # walls around 52 mm of water): the particle model (fluid 4, boundary 1) leaves the sweep's pairs

@@ -120,8 +120,8 @@ PetscErrorCode TestEvaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, Sph
   PetscCall(SphDomainUpdate(dom, ps, grid, part, halo, 0));
   PetscCall(SphParticlesGetFields(ps, f));
   PetscCall(SphHaloUpdate(halo, f));
-  set[0] = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind};
-  set[1] = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind};
+  set[0] = (SphPairSet){f->n, f->x, f->v, f->rho, f->m, f->kind, NULL};
+  set[1] = (SphPairSet){halo->ng, halo->x, halo->v, halo->rho, halo->m, halo->kind, NULL};
   PetscCall(SphFluidComputeRates(fl, grid, set, track_mu));
   PetscFunctionReturn(0);
 }

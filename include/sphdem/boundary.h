@@ -26,6 +26,9 @@
 
 typedef struct _SphBoundary SphBoundary;
 
+typedef enum { SPH_BOUNDARY_VELOCITY_OWN, SPH_BOUNDARY_VELOCITY_NOSLIP, SPH_BOUNDARY_VELOCITY_FREESLIP } SphBoundaryVelocity;
+PETSC_EXTERN const char *const SphBoundaryVelocityTypes[];
+
 /* A boundary rule: what sets the density (and so the Tait pressure, eq. 6) of a boundary particle. */
 typedef struct {
   const char *name;               /* the registered name (SphBoundaryRuleRegister sets it) */
@@ -34,6 +37,7 @@ typedef struct {
   PetscReal   wall_repulsion;     /* the water-wall repulsion's default strength with it on the walls */
   PetscBool   wetting;            /* its Compute also sets each particle's wetness (SphBoundary meff) */
   PetscBool   per_step;           /* its Compute runs once per step, at the step's first evaluation */
+  PetscBool   mirrors_velocity;   /* its Compute also sets the mirrored velocity of -sph_boundary_velocity (SphBoundary vw) */
   /* Density of the owned boundary particles whose kind is set in kinds[] (SphKind), once per force
      evaluation before the sweep, from the fluid of both sets (owned and ghosts, cell-sorted, fluid
      first in each cell; set[0] is f); bs: the bodies, with their last totals F, T. The ghosts'
@@ -62,23 +66,32 @@ struct _SphBoundary {
   PetscReal *meff, *gmeff;
   PetscInt   meff_cap, gmeff_cap;
   PetscBool  active; /* some boundary particle of this scene has its density computed */
-  PetscReal *acc;    /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
-  PetscInt   nb;
-  PetscReal  g[3];
-  PetscBool  body_accel;                          /* -sph_boundary_body_acceleration: a_b with the body's lagged A, alpha */
-  PetscReal  repulsion;                           /* -sph_body_repulsion: strength beta of the water-body repulsion (0: off) */
-  PetscBool  repel;                               /* the repulsion runs: water, bodies and beta > 0 */
-  PetscReal  rep_r0, rep_K;                       /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
-  PetscReal *rep_ft;                              /* [6 nb] this rank's share of each body's repulsion force and torque */
-  PetscReal  wall_repulsion;                      /* -sph_wall_repulsion: strength beta of the water-wall repulsion */
-  PetscBool  wall_repulsion_set;                  /* ... given; else 0.1 for extrapolated walls, 0 for dynamic ones */
-  PetscBool  wall_repel;                          /* ... and it runs: water, a tank or obstacles, beta > 0 */
-  PetscReal  wall_K;                              /* its scale beta c0^2 / dp [m/s^2] (range rep_r0) */
-  PetscInt   nwall;                               /* solid boxes of the fixed walls: the tank's floor and four sides, the obstacles */
-  PetscReal  wall[6 * SPH_BOUNDARY_MAX_WALLS];    /* their lattice boxes lo[3], hi[3] [m] */
-  PetscInt   ntank;                               /* 5 if the first boxes are the tank's, else 0 */
-  PetscReal  wet[6];                              /* with a tank: the water's box inside it, lo[3], hi[3] [m] */
-  PetscBool  wetface[6 * SPH_BOUNDARY_MAX_WALLS]; /* per box, faces lo x, y, z, hi x, y, z: water can touch it */
+  /* -sph_boundary_velocity: the velocity a boundary particle shows the water's viscous terms. Its
+     own (the wall's, a body's rigid motion), or mirrored through it from the water's at its ghost
+     node v_g: noslip 2 v_b - v_g (the water's velocity is the wall's at its surface), freeslip
+     v_g + 2 ((v_b - v_g) . n) n (no shear along it). With a mirror, vw holds every owned particle's
+     (the water's own) and gvw the ghosts'; a rule with mirrors_velocity sets its particles'. */
+  SphBoundaryVelocity velocity;
+  PetscBool           mirror[4]; /* per SphKind: its particles show a mirrored velocity */
+  PetscReal          *vw, *gvw;
+  PetscInt            vw_cap, gvw_cap;
+  PetscReal          *acc; /* [nb][12]: each body's a_b = A + alpha x r + w x (w x r) as A, alpha, w, x */
+  PetscInt            nb;
+  PetscReal           g[3];
+  PetscBool           body_accel;                          /* -sph_boundary_body_acceleration: a_b with the body's lagged A, alpha */
+  PetscReal           repulsion;                           /* -sph_body_repulsion: strength beta of the water-body repulsion (0: off) */
+  PetscBool           repel;                               /* the repulsion runs: water, bodies and beta > 0 */
+  PetscReal           rep_r0, rep_K;                       /* its range dp/2 [m] and scale beta c0^2 / dp [m/s^2] */
+  PetscReal          *rep_ft;                              /* [6 nb] this rank's share of each body's repulsion force and torque */
+  PetscReal           wall_repulsion;                      /* -sph_wall_repulsion: strength beta of the water-wall repulsion */
+  PetscBool           wall_repulsion_set;                  /* ... given; else 0.1 for extrapolated walls, 0 for dynamic ones */
+  PetscBool           wall_repel;                          /* ... and it runs: water, a tank or obstacles, beta > 0 */
+  PetscReal           wall_K;                              /* its scale beta c0^2 / dp [m/s^2] (range rep_r0) */
+  PetscInt            nwall;                               /* solid boxes of the fixed walls: the tank's floor and four sides, the obstacles */
+  PetscReal           wall[6 * SPH_BOUNDARY_MAX_WALLS];    /* their lattice boxes lo[3], hi[3] [m] */
+  PetscInt            ntank;                               /* 5 if the first boxes are the tank's, else 0 */
+  PetscReal           wet[6];                              /* with a tank: the water's box inside it, lo[3], hi[3] [m] */
+  PetscBool           wetface[6 * SPH_BOUNDARY_MAX_WALLS]; /* per box, faces lo x, y, z, hi x, y, z: water can touch it */
 };
 
 PETSC_EXTERN PetscErrorCode SphBoundarySetFromOptions(SphBoundary *, const SphScheme *, MPI_Comm);
@@ -130,6 +143,11 @@ PETSC_EXTERN PetscErrorCode SphBoundaryRepel(SphBoundary *, const SphGrid *, con
    doc/validation.md); the dynamic walls' continuity builds their pressure up as water approaches
    instead. Nothing on the walls (they are fixed); needs no ghost. */
 PETSC_EXTERN PetscErrorCode SphBoundaryRepelWalls(SphBoundary *, const SphGrid *, const SphPairSet *own, PetscReal *acc);
+/* With a mirrored velocity (-sph_boundary_velocity noslip or freeslip), before each sweep: the
+   velocity the viscous terms see, vw[3 n] for the owned particles of f (the water's own, a boundary
+   particle's as its rule mirrored it at the step's first evaluation) and gvw for the ghosts of h;
+   NULL, NULL without. */
+PETSC_EXTERN PetscErrorCode SphBoundaryViscousVelocity(SphBoundary *, const SphFields *f, SphHalo *h, const PetscReal **vw, const PetscReal **gvw);
 /* Does a particle of this kind integrate continuity (the fluid; a boundary whose rule does)? */
 static inline PetscBool SphBoundaryIntegratesDensity(const SphBoundary *b, PetscInt kind)
 {

@@ -14,6 +14,7 @@ typedef struct {
   PetscInt         n;
   const PetscReal *x, *v, *rho, *m; /* the pressure is SphFluidPressure(rho) */
   const PetscInt  *kind;
+  const PetscReal *vw; /* the velocity the viscous terms see ([n][3]; NULL: v): a boundary particle's mirrored one with -sph_boundary_velocity */
 } SphPairSet;
 
 typedef struct {

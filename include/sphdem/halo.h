@@ -45,6 +45,8 @@ PETSC_EXTERN PetscErrorCode SphHaloUpdate(SphHalo *, const SphFields *f);
 PETSC_EXTERN PetscErrorCode SphHaloUpdateDensity(SphHalo *, const SphFields *f);
 /* Copy one real per owned particle (indexed as f) to the ghosts (indexed as h->x). */
 PETSC_EXTERN PetscErrorCode SphHaloBcastReal(SphHalo *, const PetscReal *owned, PetscReal *ghosts);
+/* Copy 3 reals per owned particle (indexed as f, [n][3]) to the ghosts ([ng][3]). */
+PETSC_EXTERN PetscErrorCode SphHaloBcastReal3(SphHalo *, const PetscReal *owned, PetscReal *ghosts);
 /* Copy 3 integers per owned particle (indexed as f, [n][3]) to the ghosts (indexed as h->x,
    [ng][3]) of the last build: the fixed-point XSPH corrections (fluid.h). */
 PETSC_EXTERN PetscErrorCode SphHaloBcastInt3(SphHalo *, const int32_t *owned, int32_t *ghosts);

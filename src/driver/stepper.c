@@ -39,7 +39,7 @@ PetscErrorCode SphStepperDestroy(SphStepper *st)
 
 static inline SphPairSet OwnedSet(const SphFields *f)
 {
-  SphPairSet s = {f->n, f->x, f->v, f->rho, f->m, f->kind};
+  SphPairSet s = {f->n, f->x, f->v, f->rho, f->m, f->kind, NULL};
   return s;
 }
 
@@ -54,7 +54,7 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
   PetscCall(SphHaloUpdate(h, f));
   if (st->has_fluid) {
     set[0] = OwnedSet(f);
-    set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->m, h->kind};
+    set[1] = (SphPairSet){h->ng, h->x, h->v, h->rho, h->m, h->kind, NULL};
     if (st->boundary->active) {
       SphBoundary *bd = st->boundary;
       PetscCall(SphBoundaryComputeDensity(bd, st->fluid, st->grid, set, f, st->bodies, track_mu));
@@ -70,6 +70,7 @@ static PetscErrorCode Rates(SphStepper *st, SphTS *ts, const SphFields *f, Petsc
         set[0].m = bd->meff;
         set[1].m = bd->gmeff;
       }
+      PetscCall(SphBoundaryViscousVelocity(bd, f, h, &set[0].vw, &set[1].vw));
     }
     PetscCall(SphFluidComputeRates(st->fluid, st->grid, set, track_mu));
     if (st->boundary->wall_repel) PetscCall(SphBoundaryRepelWalls(st->boundary, st->grid, &set[0], st->fluid->acc[0]));

@@ -251,6 +251,16 @@ PetscErrorCode SphHaloBcastReal(SphHalo *h, const PetscReal *owned, PetscReal *g
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SphHaloBcastReal3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphHaloBcastInt3(SphHalo *h, const int32_t *owned, int32_t *ghosts)
 {
   PetscFunctionBeginUser;

@@ -5,6 +5,8 @@
 #include <sphdem/registry.h>
 #include <sphdem/bodydistance.h>
 
+const char *const SphBoundaryVelocityTypes[] = {"own", "noslip", "freeslip", "SphBoundaryVelocity", "SPH_BOUNDARY_VELOCITY_", NULL};
+
 /* The registered boundary rules (SphBoundaryRuleRegister). */
 static SphRegistry Rules = {.what = "boundary rule", .size = sizeof(SphBoundaryRuleOps)};
 static PetscBool   Registered;
@@ -42,6 +44,10 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, const SphScheme *sc, MP
   PetscCall(PetscOptionsBool("-sph_boundary_body_acceleration",
                              "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions",
                              b->body_accel, &b->body_accel, NULL));
+  PetscCall(PetscOptionsEnum("-sph_boundary_velocity",
+                             "Velocity boundary particles show the water's viscous terms: own (the wall's, a body's rigid motion), noslip (mirrored through it from the water's at the ghost node: the water's velocity is the wall's at its surface) or "
+                             "freeslip (no shear along the surface); the mirrors need a rule with ghost nodes (mdbc)",
+                             "SphBoundarySetFromOptions", SphBoundaryVelocityTypes, (PetscEnum)b->velocity, (PetscEnum *)&b->velocity, NULL));
   PetscCall(PetscOptionsReal("-sph_body_repulsion",
                              "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off",
                              "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
@@ -63,7 +69,13 @@ PetscErrorCode SphBoundarySetUp(SphBoundary *b, PetscBool has_fluid, PetscBool h
   b->active                    = (PetscBool)(b->computed[SPH_KIND_FIXED] || b->computed[SPH_KIND_MOVING]);
   b->wetting                   = (PetscBool)((b->computed[SPH_KIND_FIXED] && b->walls->wetting) || (b->computed[SPH_KIND_MOVING] && b->bodies->wetting));
   b->nb                        = nb;
-  b->repel                     = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
+  b->mirror[SPH_KIND_FIXED]    = (PetscBool)(b->velocity != SPH_BOUNDARY_VELOCITY_OWN && b->computed[SPH_KIND_FIXED] && b->walls->mirrors_velocity);
+  b->mirror[SPH_KIND_MOVING]   = (PetscBool)(b->velocity != SPH_BOUNDARY_VELOCITY_OWN && b->computed[SPH_KIND_MOVING] && b->bodies->mirrors_velocity);
+  /* a mirror asked where no rule of the scene's boundaries makes one would be ignored */
+  PetscCheck(b->velocity == SPH_BOUNDARY_VELOCITY_OWN || !has_fluid || !(has_walls || nb) || ((b->mirror[SPH_KIND_FIXED] || !has_walls) && (b->mirror[SPH_KIND_MOVING] || !nb)), fl->comm, PETSC_ERR_ARG_INCOMP,
+             "-sph_boundary_velocity %s needs ghost nodes, which the rule %s of the %s does not make: use -sph_boundary_%s mdbc", SphBoundaryVelocityTypes[b->velocity], (has_walls && !b->mirror[SPH_KIND_FIXED]) ? b->walls->name : b->bodies->name,
+             (has_walls && !b->mirror[SPH_KIND_FIXED]) ? "walls" : "bodies", (has_walls && !b->mirror[SPH_KIND_FIXED]) ? "walls" : "bodies");
+  b->repel = (PetscBool)(has_fluid && nb > 0 && b->repulsion > 0);
   if (!b->wall_repulsion_set) b->wall_repulsion = b->walls->wall_repulsion; /* the walls' rule's default */
   b->wall_repel = (PetscBool)(has_fluid && has_walls && b->wall_repulsion > 0);
   b->wall_K     = b->wall_repulsion * fl->c0 * fl->c0 / fl->dp;
@@ -164,6 +176,9 @@ PetscErrorCode SphBoundaryView(const SphBoundary *b, PetscViewer v)
   if (b->bodies != b->walls) PetscCall(PetscViewerASCIIPrintf(v, "  bodies: %s\n", b->bodies->summary));
   if (b->wall_repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-wall repulsion: beta %g, within r0 = %g m of a wall's face, %g m/s^2 at r0/2\n", (double)b->wall_repulsion, (double)b->rep_r0, (double)(0.25 * b->wall_K)));
   if (b->repel) PetscCall(PetscViewerASCIIPrintf(v, "Water-body repulsion: beta %g, within r0 = %g m of a body's surface, %g m/s^2 at r0/2\n", (double)b->repulsion, (double)b->rep_r0, (double)(0.25 * b->rep_K)));
+  if (b->mirror[SPH_KIND_FIXED] || b->mirror[SPH_KIND_MOVING])
+    PetscCall(PetscViewerASCIIPrintf(v, "Boundary velocity in the viscous terms: %s, mirrored from the water at the ghost nodes (%s%s%s)\n", SphBoundaryVelocityTypes[b->velocity], b->mirror[SPH_KIND_FIXED] ? "walls" : "",
+                                     b->mirror[SPH_KIND_FIXED] && b->mirror[SPH_KIND_MOVING] ? " and " : "", b->mirror[SPH_KIND_MOVING] ? "bodies" : ""));
   PetscFunctionReturn(0);
 }
 
@@ -175,6 +190,9 @@ PetscErrorCode SphBoundaryDestroy(SphBoundary *b)
   PetscCall(PetscFree(b->meff));
   PetscCall(PetscFree(b->gmeff));
   b->meff_cap = b->gmeff_cap = 0;
+  PetscCall(PetscFree(b->vw));
+  PetscCall(PetscFree(b->gvw));
+  b->vw_cap = b->gvw_cap = 0;
   if (b->ctx_destroy) PetscCall(b->ctx_destroy(&b->ctx));
   b->ctx_destroy = NULL;
   PetscFunctionReturn(0);
@@ -227,6 +245,27 @@ PetscErrorCode SphBoundaryComputeDensity(SphBoundary *bd, const SphFluid *fl, co
     kinds[SPH_KIND_MOVING] = PETSC_TRUE;
     PetscCall(bd->bodies->Compute(bd, fl, g, set, f, bs, kinds));
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphBoundaryViscousVelocity(SphBoundary *bd, const SphFields *f, SphHalo *h, const PetscReal **vw, const PetscReal **gvw)
+{
+  PetscFunctionBeginUser;
+  *vw = *gvw = NULL;
+  if (!bd->mirror[SPH_KIND_FIXED] && !bd->mirror[SPH_KIND_MOVING]) PetscFunctionReturn(0);
+  PetscCheck(bd->vw && bd->vw_cap >= f->n, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The mirrored velocities were not computed for this step's particles");
+  /* the water's (and any unmirrored particle's) own velocity, now; the mirrors are the rule's */
+  for (PetscInt i = 0; i < f->n; i++)
+    if (!bd->mirror[f->kind[i]])
+      for (int d = 0; d < 3; d++) bd->vw[3 * i + d] = f->v[3 * i + d];
+  if (h->ng > bd->gvw_cap) {
+    PetscCall(PetscFree(bd->gvw));
+    bd->gvw_cap = h->ng + h->ng / 50 + 64;
+    PetscCall(PetscMalloc1(3 * bd->gvw_cap, &bd->gvw));
+  }
+  PetscCall(SphHaloBcastReal3(h, bd->vw, bd->gvw));
+  *vw  = bd->vw;
+  *gvw = bd->gvw;
   PetscFunctionReturn(0);
 }
 

@@ -203,7 +203,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
                                                            PetscInt b1, PetscInt bwo, const int self, PetscInt *restrict jl, int *restrict mk, PetscReal *mumax, PetscInt *npairs)
 {
   const int AV = FL & SWEEP_AV, LAM = FL & SWEEP_LAM, XS = FL & SWEEP_XSPH, DD = SWEEP_DDBITS(FL), MU = FL & SWEEP_MU, SH = FL & SWEEP_SHIFT;
-  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m;
+  const PetscReal *restrict xb = B->x, *restrict vb = B->v, *restrict mb = B->m, *restrict wb = B->vw ? B->vw : B->v, *restrict wa = A->vw ? A->vw : A->v;
   int64_t *restrict shb    = oB->shift;
   const float *restrict Pb = oB->P, *restrict irb = oB->ir;
   const PetscInt *restrict kb = B->kind;
@@ -237,7 +237,7 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
         nh += mk[k] & (kb[jb + k] == 0);
       } /* two boundary particles exchange nothing */
     if (!nh) continue;
-    const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2];
+    const PetscReal ui = A->v[3 * i], vi = A->v[3 * i + 1], wi = A->v[3 * i + 2], uiw = wa[3 * i], viw = wa[3 * i + 1], wiw = wa[3 * i + 2];
     const PetscReal rhoi = A->rho[i], mi = A->m[i], Pi = oA->P[i], iri = oA->ir[i];
     PetscReal       ax = 0, ay = 0, az = 0, dr = 0;
     int64_t         gcx = 0, gcy = 0, gcz = 0, divr = 0;
@@ -251,15 +251,19 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       const PetscReal r = PetscSqrtReal(r2), F = SphKernelF(&C->k, (SphKernelType)KT, r);
       const PetscReal du = ui - vb[3 * j], dv = vi - vb[3 * j + 1], dw = wi - vb[3 * j + 2];
       const PetscReal vdr = du * dx + dv * dy + dw * dz;
+      /* the viscous terms' velocity difference: a boundary particle's mirrored velocity where it has
+         one (SphPairSet.vw), else the same as the continuity's */
+      const PetscReal duw = uiw - wb[3 * j], dvw = viw - wb[3 * j + 1], dww = wiw - wb[3 * j + 2];
+      const PetscReal vdrw = duw * dx + dvw * dy + dww * dz;
       const PetscReal mj = mb[j], irs = 1.0 / (rhoi + B->rho[j]);
       PetscReal       mu = 0;
-      if (MU || AV) mu = C->h * vdr / (r2 + C->eta2);
+      if (MU || AV) mu = C->h * vdrw / (r2 + C->eta2);
       if (MU) mu_max = PetscMax(mu_max, PetscAbsReal(mu));
       /* continuity, eq. 4 */
       PetscReal dri = mj * vdr * F, drj = mi * vdr * F;
       /* pressure, eq. 5, and Monaghan's artificial viscosity */
       PetscReal pij = Pi + Pb[j];
-      if (AV && vdr < 0) pij -= C->alphac0 * mu * 2.0 * irs;
+      if (AV && vdrw < 0) pij -= C->alphac0 * mu * 2.0 * irs;
       const PetscReal fx = pij * F * dx, fy = pij * F * dy, fz = pij * F * dz;
       ax -= mj * fx;
       ay -= mj * fy;
@@ -268,12 +272,12 @@ static inline __attribute__((always_inline)) void CellPair(const SweepConst *C, 
       /* laminar viscosity, eq. 5 (Lo and Shao) */
       if (LAM) {
         const PetscReal l = C->nu4 * F * irs;
-        ax += mj * l * du;
-        ay += mj * l * dv;
-        az += mj * l * dw;
-        bx -= mi * l * du;
-        by -= mi * l * dv;
-        bz -= mi * l * dw;
+        ax += mj * l * duw;
+        ay += mj * l * dvw;
+        az += mj * l * dww;
+        bx -= mi * l * duw;
+        by -= mi * l * dvw;
+        bz -= mi * l * dww;
       }
       const PetscInt jw = j - bwo;
       if (SH) {
@@ -414,12 +418,13 @@ typedef void (*SweepFn)(const SweepConst *, const SphGrid *, const SphPairSet[2]
   SPH_SWEEP(KT, 0)                                                                                                                                                                                                                                      \
   SPH_SWEEP(KT, 1)                                                                                                                                                                                                                                      \
   SPH_SWEEP(KT, 2)                                                                                                                                                                                                                                      \
-  SPH_SWEEP(KT, 3) SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) SPH_SWEEP(KT, 16)  \
-      SPH_SWEEP(KT, 17) SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23) SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37)         \
-          SPH_SWEEP(KT, 38) SPH_SWEEP(KT, 39) SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50)     \
-              SPH_SWEEP(KT, 51) SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55) SPH_SWEEP(KT, 64) SPH_SWEEP(KT, 65) SPH_SWEEP(KT, 66) SPH_SWEEP(KT, 67) SPH_SWEEP(KT, 68) SPH_SWEEP(KT, 69) SPH_SWEEP(KT, 70) SPH_SWEEP(KT, 71) \
-                  SPH_SWEEP(KT, 72) SPH_SWEEP(KT, 73) SPH_SWEEP(KT, 74) SPH_SWEEP(KT, 75) SPH_SWEEP(KT, 76) SPH_SWEEP(KT, 77) SPH_SWEEP(KT, 78) SPH_SWEEP(KT, 79) SPH_SWEEP(KT, 80) SPH_SWEEP(KT, 81) SPH_SWEEP(KT, 82) SPH_SWEEP(KT, 83)               \
-                      SPH_SWEEP(KT, 84) SPH_SWEEP(KT, 85) SPH_SWEEP(KT, 86) SPH_SWEEP(KT, 87)
+  SPH_SWEEP(KT, 3)                                                                                                                                                                                                                                      \
+  SPH_SWEEP(KT, 4) SPH_SWEEP(KT, 5) SPH_SWEEP(KT, 6) SPH_SWEEP(KT, 7) SPH_SWEEP(KT, 8) SPH_SWEEP(KT, 9) SPH_SWEEP(KT, 10) SPH_SWEEP(KT, 11) SPH_SWEEP(KT, 12) SPH_SWEEP(KT, 13) SPH_SWEEP(KT, 14) SPH_SWEEP(KT, 15) SPH_SWEEP(KT, 16) SPH_SWEEP(KT, 17) \
+      SPH_SWEEP(KT, 18) SPH_SWEEP(KT, 19) SPH_SWEEP(KT, 20) SPH_SWEEP(KT, 21) SPH_SWEEP(KT, 22) SPH_SWEEP(KT, 23) SPH_SWEEP(KT, 32) SPH_SWEEP(KT, 33) SPH_SWEEP(KT, 34) SPH_SWEEP(KT, 35) SPH_SWEEP(KT, 36) SPH_SWEEP(KT, 37) SPH_SWEEP(KT, 38)         \
+          SPH_SWEEP(KT, 39) SPH_SWEEP(KT, 40) SPH_SWEEP(KT, 41) SPH_SWEEP(KT, 42) SPH_SWEEP(KT, 43) SPH_SWEEP(KT, 44) SPH_SWEEP(KT, 45) SPH_SWEEP(KT, 46) SPH_SWEEP(KT, 47) SPH_SWEEP(KT, 48) SPH_SWEEP(KT, 49) SPH_SWEEP(KT, 50) SPH_SWEEP(KT, 51)     \
+              SPH_SWEEP(KT, 52) SPH_SWEEP(KT, 53) SPH_SWEEP(KT, 54) SPH_SWEEP(KT, 55) SPH_SWEEP(KT, 64) SPH_SWEEP(KT, 65) SPH_SWEEP(KT, 66) SPH_SWEEP(KT, 67) SPH_SWEEP(KT, 68) SPH_SWEEP(KT, 69) SPH_SWEEP(KT, 70) SPH_SWEEP(KT, 71) SPH_SWEEP(KT, 72) \
+                  SPH_SWEEP(KT, 73) SPH_SWEEP(KT, 74) SPH_SWEEP(KT, 75) SPH_SWEEP(KT, 76) SPH_SWEEP(KT, 77) SPH_SWEEP(KT, 78) SPH_SWEEP(KT, 79) SPH_SWEEP(KT, 80) SPH_SWEEP(KT, 81) SPH_SWEEP(KT, 82) SPH_SWEEP(KT, 83) SPH_SWEEP(KT, 84)               \
+                      SPH_SWEEP(KT, 85) SPH_SWEEP(KT, 86) SPH_SWEEP(KT, 87)
 SPH_SWEEP_KT(0)
 SPH_SWEEP_KT(1)
 #define SPH_SWEEP_ROW(KT)                                                                                                                                                                                                                                \

@@ -40,6 +40,8 @@
 #define SPH_MDBC_WET_LO    0.6
 #define SPH_MDBC_WET_HI    1.0
 #define SPH_MDBC_FLOOR_COS 0.7
+/* A ghost node's answer: the density, the wetness, the water's velocity there and whether it has one */
+#define NANS 6
 
 /* The rule's scratch: ghost nodes in other ranks' cells, sent there (node, offset) and answered;
    and, per evaluation, what the ghost-node sums read: single-precision coordinates of both sets for
@@ -51,20 +53,22 @@ typedef struct {
   PetscInt    *idx;     /* [cap] the particle each is for */
   PetscMPIInt *to;      /* [cap] the rank owning its ghost node's cell */
   PetscInt     rcap;    /* room for incoming requests */
-  PetscReal   *rq, *rv; /* [rcap][6] incoming, [rcap][2] their density and wetness */
-  PetscReal   *v, *sq;  /* [cap][2] the answers, [cap][6] outgoing in rank order */
+  PetscReal   *rq, *rv; /* [rcap][6] incoming, [rcap][NANS] their answers */
+  PetscReal   *v, *sq;  /* [cap][NANS] the answers, [cap][6] outgoing in rank order */
   PetscInt    *perm;    /* [cap] outgoing order */
   float       *xf[2], *yf[2], *zf[2];
   PetscInt     fcap[2];
   PetscInt    *nfl, nflcap; /* [ncells] water particles first in each active cell, 0 elsewhere */
   PetscInt    *jl;          /* [jcap] a node's candidates: index, and set in js */
   int         *js, *mk;
+  PetscReal   *rx, *ry, *rz, *W, *F, *m, *V; /* [jcap] its neighbours: x_j - x_g, kernel, mass, volume */
+  PetscReal   *vx, *vy, *vz;                 /* [jcap] ... and velocity, with a mirrored velocity */
   PetscInt     jcap;
 } Mdbc;
 
 /* The value carried back from ghost node xg by e = x_b - x_g, from the water of the cells around
    cell cg (this rank's) within the kernel's support of xg, and the particle's wetness *wet. */
-static PetscReal GhostValue(Mdbc *M, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscReal *wet, PetscLogDouble *npairs)
+static PetscReal GhostValue(Mdbc *M, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], PetscInt cg, const PetscReal xg[3], const PetscReal e[3], PetscBool mirror, PetscReal *wet, PetscReal vg[4], PetscLogDouble *npairs)
 {
   const SphKernel    *K   = &fl->kernel;
   const SphKernelType kt  = fl->ktype;
@@ -109,26 +113,67 @@ static PetscReal GhostValue(Mdbc *M, const SphFluid *fl, const SphGrid *g, const
       }
   {
     /* the unit normal from x_b toward its ghost node, for the wetness */
-    const PetscReal el   = PetscSqrtReal(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-    const PetscReal n[3] = {el > 0 ? -e[0] / el : 0, el > 0 ? -e[1] / el : 0, el > 0 ? -e[2] / el : 0};
-    PetscReal       lat2 = PETSC_MAX_REAL;
+    const PetscReal el     = PetscSqrtReal(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    const PetscReal n[3]   = {el > 0 ? -e[0] / el : 0, el > 0 ? -e[1] / el : 0, el > 0 ? -e[2] / el : 0};
+    PetscReal       lat2   = PETSC_MAX_REAL;
+    PetscReal *restrict rx = M->rx, *restrict ry = M->ry, *restrict rz = M->rz, *restrict W = M->W, *restrict F = M->F, *restrict m = M->m, *restrict V = M->V;
+    PetscInt nn = 0;
+    /* the exact test in double; the neighbours gathered contiguous (W holds r^2 until the kernel) */
     for (PetscInt l = 0; l < nh; l++) {
-      const SphPairSet *B    = &set[js[l]];
-      const PetscInt    j    = jl[l];
-      const PetscReal   r[3] = {B->x[3 * j] - xg[0], B->x[3 * j + 1] - xg[1], B->x[3 * j + 2] - xg[2]};
-      const PetscReal   r2   = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      const SphPairSet *B  = &set[js[l]];
+      const PetscInt    j  = jl[l];
+      const PetscReal   dx = B->x[3 * j] - xg[0], dy = B->x[3 * j + 1] - xg[1], dz = B->x[3 * j + 2] - xg[2];
+      const PetscReal   r2 = dx * dx + dy * dy + dz * dz;
       if (r2 >= s2) continue;
-      const PetscReal rr = PetscSqrtReal(r2);
-      SphGhostSumsAdd(&S, r, SphKernelW(K, kt, rr), SphKernelF(K, kt, rr), B->m[j], B->rho[j]);
-      (*npairs)++;
-      {
-        /* x_j - x_b = r - e: its part along n (in front of the boundary) and off the line */
-        const PetscReal d[3] = {r[0] - e[0], r[1] - e[1], r[2] - e[2]}, a = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
-        if (a > 0) lat2 = PetscMin(lat2, d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - a * a);
+      rx[nn] = dx;
+      ry[nn] = dy;
+      rz[nn] = dz;
+      W[nn]  = r2;
+      m[nn]  = B->m[j];
+      V[nn]  = B->m[j] / B->rho[j];
+      if (mirror) {
+        M->vx[nn] = B->v[3 * j];
+        M->vy[nn] = B->v[3 * j + 1];
+        M->vz[nn] = B->v[3 * j + 2];
       }
+      nn++;
+    }
+    /* the kernel, a loop per type so that each vectorises */
+    if (kt == SPH_KERNEL_WENDLAND)
+      for (PetscInt k = 0; k < nn; k++) {
+        const PetscReal rr = PetscSqrtReal(W[k]);
+        F[k]               = SphKernelF(K, SPH_KERNEL_WENDLAND, rr);
+        W[k]               = SphKernelW(K, SPH_KERNEL_WENDLAND, rr);
+      }
+    else
+      for (PetscInt k = 0; k < nn; k++) {
+        const PetscReal rr = PetscSqrtReal(W[k]);
+        F[k]               = SphKernelF(K, SPH_KERNEL_CUBIC, rr);
+        W[k]               = SphKernelW(K, SPH_KERNEL_CUBIC, rr);
+      }
+      /* the wetness: the nearest water in front of the particle, by its distance off the normal line
+       (x_j - x_b = r - e: its part along n, and the rest) */
+#pragma omp simd reduction(min : lat2)
+    for (PetscInt k = 0; k < nn; k++) {
+      const PetscReal d0 = rx[k] - e[0], d1 = ry[k] - e[1], d2 = rz[k] - e[2], a = d0 * n[0] + d1 * n[1] + d2 * n[2];
+      const PetscReal t = d0 * d0 + d1 * d1 + d2 * d2 - a * a;
+      lat2              = a > 0 && t < lat2 ? t : lat2;
+    }
+    SphGhostSumsAccumulate(&S, nn, rx, ry, rz, W, F, m, V);
+    *npairs += nn;
+    if (mirror) {
+      /* the water's velocity at the node itself (vg[3]: 1 if it has one) */
+      const PetscReal *vc[3] = {M->vx, M->vy, M->vz};
+      PetscBool        ok    = PETSC_TRUE;
+      for (int c = 0; c < 3 && ok; c++) {
+        PetscReal bf[4];
+        SphGhostFieldAccumulate(nn, rx, ry, rz, W, F, V, vc[c], bf);
+        ok = SphGhostFieldSolve(&S, fl->h, SPH_MDBC_DET_MIN, bf, &vg[c]);
+      }
+      vg[3] = ok ? 1.0 : 0.0;
     }
     if (fl->gmag > 0 && el > 0 && (n[0] * fl->g[0] + n[1] * fl->g[1] + n[2] * fl->g[2]) < -SPH_MDBC_FLOOR_COS * fl->gmag) *wet = 1.0; /* a floor: water rests on it */
-    else if (el == 0) *wet = nh > 0 ? 1.0 : 0.0;                                                                                      /* on the surface itself: no line (boundary particles lie below it) */
+    else if (el == 0) *wet = nn > 0 ? 1.0 : 0.0;                                                                                      /* on the surface itself: no line (boundary particles lie below it) */
     else if (lat2 == PETSC_MAX_REAL) *wet = 0.0;
     else {
       const PetscReal lat = PetscSqrtReal(PetscMax(lat2, 0.0)) / fl->dp;
@@ -154,6 +199,8 @@ static PetscErrorCode MdbcDestroy(void **ctx)
   for (int s = 0; s < 2; s++) PetscCall(PetscFree3(M->xf[s], M->yf[s], M->zf[s]));
   PetscCall(PetscFree(M->nfl));
   PetscCall(PetscFree3(M->jl, M->js, M->mk));
+  PetscCall(PetscFree7(M->rx, M->ry, M->rz, M->W, M->F, M->m, M->V));
+  PetscCall(PetscFree3(M->vx, M->vy, M->vz));
   PetscCall(PetscFree(*ctx));
   PetscFunctionReturn(0);
 }
@@ -168,7 +215,7 @@ static PetscErrorCode MdbcReserve(Mdbc *M, PetscInt n)
   PetscFunctionBeginUser;
   if (n <= M->cap) PetscFunctionReturn(0);
   cap = 2 * n + 64;
-  PetscCall(PetscMalloc6(6 * cap, &q, cap, &idx, cap, &to, 2 * cap, &v, 6 * cap, &sq, cap, &perm));
+  PetscCall(PetscMalloc6(6 * cap, &q, cap, &idx, cap, &to, NANS * cap, &v, 6 * cap, &sq, cap, &perm));
   if (M->n) {
     PetscCall(PetscArraycpy(q, M->q, 6 * M->n));
     PetscCall(PetscArraycpy(idx, M->idx, M->n));
@@ -220,20 +267,48 @@ static PetscErrorCode MdbcPrepare(Mdbc *M, const SphGrid *g, const SphPairSet se
     const PetscInt need = 27 * SphGridMaxCellCount(g);
     if (need > M->jcap) {
       PetscCall(PetscFree3(M->jl, M->js, M->mk));
+      PetscCall(PetscFree7(M->rx, M->ry, M->rz, M->W, M->F, M->m, M->V));
+      PetscCall(PetscFree3(M->vx, M->vy, M->vz));
       M->jcap = need + need / 10 + 64;
       PetscCall(PetscMalloc3(M->jcap, &M->jl, M->jcap, &M->js, M->jcap, &M->mk));
+      PetscCall(PetscMalloc7(M->jcap, &M->rx, M->jcap, &M->ry, M->jcap, &M->rz, M->jcap, &M->W, M->jcap, &M->F, M->jcap, &M->m, M->jcap, &M->V));
+      PetscCall(PetscMalloc3(M->jcap, &M->vx, M->jcap, &M->vy, M->jcap, &M->vz));
     }
   }
   PetscFunctionReturn(0);
 }
 
+/* The velocity particle i shows the water's viscous terms (boundary.h, -sph_boundary_velocity),
+   mirrored through its own from the water's at its ghost node, vg[0..2] (vg[3] > 0: the node had
+   water; else its own); e = x_b - x_g, along minus the normal. */
+static void Mirror(SphBoundary *bd, const SphFields *f, PetscInt i, const PetscReal e[3], const PetscReal vg[4])
+{
+  const PetscReal *vb = &f->v[3 * i];
+  PetscReal       *w  = &bd->vw[3 * i];
+  const PetscReal  el = PetscSqrtReal(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+
+  if (!bd->mirror[f->kind[i]]) return;
+  if (!(vg[3] > 0)) {
+    for (int d = 0; d < 3; d++) w[d] = vb[d];
+  } else if (bd->velocity == SPH_BOUNDARY_VELOCITY_NOSLIP) {
+    for (int d = 0; d < 3; d++) w[d] = 2 * vb[d] - vg[d];
+  } else {
+    /* free slip: the water's tangential velocity, its normal one reflected through the wall's */
+    const PetscReal n[3] = {el > 0 ? -e[0] / el : 0, el > 0 ? -e[1] / el : 0, el > 0 ? -e[2] / el : 0};
+    const PetscReal s    = (vb[0] - vg[0]) * n[0] + (vb[1] - vg[1]) * n[1] + (vb[2] - vg[2]) * n[2];
+    for (int d = 0; d < 3; d++) w[d] = vg[d] + 2 * s * n[d];
+  }
+}
+
 static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const SphGrid *g, const SphPairSet set[2], const SphFields *f, const SphBodies *bs, const PetscBool kinds[4])
 {
-  PetscLogDouble npairs = 0;
-  Mdbc          *M;
-  PetscMPIInt    nto = 0, nfrom, *fromranks, *toranks, tag0 = 7301, tag1 = 7302;
-  PetscInt      *tocount, *fromcount, nin = 0;
-  MPI_Request   *req;
+  /* the water's velocity at the ghost nodes too, where a kind of this pass mirrors it */
+  const PetscBool mirror = (PetscBool)((kinds[SPH_KIND_FIXED] && bd->mirror[SPH_KIND_FIXED]) || (kinds[SPH_KIND_MOVING] && bd->mirror[SPH_KIND_MOVING]));
+  PetscLogDouble  npairs = 0;
+  Mdbc           *M;
+  PetscMPIInt     nto = 0, nfrom, *fromranks, *toranks, tag0 = 7301, tag1 = 7302;
+  PetscInt       *tocount, *fromcount, nin = 0;
+  MPI_Request    *req;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_BoundaryPressure, 0, 0, 0, 0));
@@ -246,6 +321,11 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   M->n = 0;
   PetscCall(MdbcReserve(M, 64));
   PetscCall(MdbcPrepare(M, g, set));
+  if (mirror && f->n > bd->vw_cap) {
+    PetscCall(PetscFree(bd->vw));
+    bd->vw_cap = f->n + f->n / 50 + 64;
+    PetscCall(PetscMalloc1(3 * bd->vw_cap, &bd->vw));
+  }
   /* local ghost nodes now; the others listed for their cells' owners */
   for (PetscInt a = 0; a < g->nactive_owned; a++) {
     const PetscInt c = g->active[a], i0 = g->start[c], i1 = i0 + g->count[c];
@@ -259,14 +339,17 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
       if (!kinds[kind]) continue;
       f->rho[i] = fl->rho0;
       if (bd->wetting) bd->meff[i] = 0; /* dry until its ghost node says otherwise */
+      if (bd->mirror[kind])
+        for (int d = 0; d < 3; d++) bd->vw[3 * i + d] = f->v[3 * i + d]; /* ... and its own velocity */
       found = SphBoundarySurfacePoint(bd, bs, kind, f->body ? f->body[i] : -1, f->xb ? &f->xb[3 * i] : NULL, xi, p);
       for (int d = 0; d < 3; d++) xg[d] = 2 * p[d] - xi[d];
       if (!found || (cg = SphGridCellOf(g, xg)) < 0 || g->owner[cg] < 0) continue; /* no surface, or the node is outside the domain: dry */
       for (int d = 0; d < 3; d++) e[d] = xi[d] - xg[d];
       if (g->owner[cg] == g->rank) {
-        PetscReal wet;
-        f->rho[i] = GhostValue(M, fl, g, set, cg, xg, e, &wet, &npairs);
+        PetscReal wet, vg[4] = {0, 0, 0, 0};
+        f->rho[i] = GhostValue(M, fl, g, set, cg, xg, e, mirror, &wet, vg, &npairs);
         if (bd->wetting) bd->meff[i] = wet * f->m[i];
+        if (mirror) Mirror(bd, f, i, e, vg);
       } else {
         PetscCall(MdbcReserve(M, M->n + 1));
         for (int d = 0; d < 3; d++) {
@@ -307,7 +390,7 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   if (nin > M->rcap) {
     PetscCall(PetscFree2(M->rq, M->rv));
     M->rcap = 2 * nin + 64;
-    PetscCall(PetscMalloc2(6 * M->rcap, &M->rq, 2 * M->rcap, &M->rv));
+    PetscCall(PetscMalloc2(6 * M->rcap, &M->rq, NANS * M->rcap, &M->rv));
   }
   PetscCall(PetscMalloc1(2 * (nto + nfrom) + 1, &req));
   {
@@ -320,20 +403,24 @@ static PetscErrorCode MdbcCompute(SphBoundary *bd, const SphFluid *fl, const Sph
   for (PetscInt k = 0; k < nin; k++) {
     const PetscReal *xg = &M->rq[6 * k], *e = &M->rq[6 * k + 3];
     const PetscInt   cg = SphGridCellOf(g, xg);
-    M->rv[2 * k]        = fl->rho0;
-    M->rv[2 * k + 1]    = 0;
-    if (cg >= 0 && g->owner[cg] == g->rank) M->rv[2 * k] = GhostValue(M, fl, g, set, cg, xg, e, &M->rv[2 * k + 1], &npairs);
+    PetscReal       *a  = &M->rv[NANS * k];
+    a[0]                = fl->rho0;
+    a[1]                = 0;
+    a[5]                = 0;
+    if (cg >= 0 && g->owner[cg] == g->rank) a[0] = GhostValue(M, fl, g, set, cg, xg, e, mirror, &a[1], &a[2], &npairs);
   }
   {
     PetscInt o = 0, p = 0;
-    for (PetscMPIInt k = 0; k < nto; k++, p += tocount[k - 1]) PetscCallMPI(MPI_Irecv(&M->v[2 * p], (PetscMPIInt)(2 * tocount[k]), MPIU_REAL, toranks[k], tag1, bd->comm, &req[k]));
-    for (PetscMPIInt k = 0; k < nfrom; k++, o += fromcount[k - 1]) PetscCallMPI(MPI_Isend(&M->rv[2 * o], (PetscMPIInt)(2 * fromcount[k]), MPIU_REAL, fromranks[k], tag1, bd->comm, &req[nto + k]));
+    for (PetscMPIInt k = 0; k < nto; k++, p += tocount[k - 1]) PetscCallMPI(MPI_Irecv(&M->v[NANS * p], (PetscMPIInt)(NANS * tocount[k]), MPIU_REAL, toranks[k], tag1, bd->comm, &req[k]));
+    for (PetscMPIInt k = 0; k < nfrom; k++, o += fromcount[k - 1]) PetscCallMPI(MPI_Isend(&M->rv[NANS * o], (PetscMPIInt)(NANS * fromcount[k]), MPIU_REAL, fromranks[k], tag1, bd->comm, &req[nto + k]));
     PetscCallMPI(MPI_Waitall(nfrom + nto, req, MPI_STATUSES_IGNORE));
   }
   for (PetscInt k = 0; k < M->n; k++) {
-    const PetscInt i = M->idx[M->perm[k]];
-    f->rho[i]        = M->v[2 * k];
-    if (bd->wetting) bd->meff[i] = M->v[2 * k + 1] * f->m[i];
+    const PetscInt   i = M->idx[M->perm[k]];
+    const PetscReal *a = &M->v[NANS * k];
+    f->rho[i]          = a[0];
+    if (bd->wetting) bd->meff[i] = a[1] * f->m[i];
+    if (mirror) Mirror(bd, f, i, &M->q[6 * M->perm[k] + 3], &a[2]);
   }
   PetscCall(PetscFree(req));
   PetscCall(PetscFree(fromranks));
@@ -350,5 +437,6 @@ const SphBoundaryRuleOps SphBoundaryRuleOps_mdbc = {
     .wall_repulsion     = 0.1, /* it takes the water's own pressure, about 0 in a thin jet: as extrapolated walls, nothing else stops a jet running at a wall */
     .wetting            = PETSC_TRUE,
     .per_step           = PETSC_TRUE,
+    .mirrors_velocity   = PETSC_TRUE,
     .Compute            = MdbcCompute,
 };
