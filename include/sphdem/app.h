@@ -18,6 +18,7 @@
 #include <sphdem/bodyio.h>
 #include <sphdem/boundary.h>
 #include <sphdem/checkpoint.h>
+#include <sphdem/probes.h>
 
 typedef struct _n_SphSim {
   MPI_Comm       comm;
@@ -39,6 +40,7 @@ typedef struct _n_SphSim {
   SphBodyIO      bodyio;
   SphBoundary    boundary;
   SphCheckpoint  ckpt;
+  SphProbes      probes;
   PetscBool      has_fluid; /* the scene holds water: the SPH sweep runs */
   PetscBool      help;
   PetscLogDouble rss0; /* resident memory before the particles (kB), this rank */

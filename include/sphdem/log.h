@@ -25,6 +25,7 @@ PETSC_EXTERN PetscLogEvent SPH_BodyFluidForce;   /* fluid force and torque on ea
 PETSC_EXTERN PetscLogEvent SPH_ContactSearch;    /* surface-sphere pairs in contact, patch sums */
 PETSC_EXTERN PetscLogEvent SPH_BodyReduce;       /* the one reduction of body totals per evaluation */
 PETSC_EXTERN PetscLogEvent SPH_BodyMotion;       /* Newton-Euler and placing the surface particles */
+PETSC_EXTERN PetscLogEvent SPH_Probes;           /* gauges, probes and wall forces: sums, reduction, rows (probes.h) */
 
 PETSC_EXTERN PetscErrorCode SphLogRegister(void);
 #endif

@@ -3,7 +3,7 @@
 PetscClassId  SPH_CLASSID;
 PetscLogEvent SPH_ContactLaw;
 PetscLogEvent SPH_Setup, SPH_Partition, SPH_Migrate, SPH_Sort, SPH_HaloBuild, SPH_HaloUpdate, SPH_CellList, SPH_FluidPairs, SPH_Integrate, SPH_TimeStep, SPH_Diagnostics, SPH_Output, SPH_BoundaryPressure, SPH_BodyRepulsion, SPH_WallRepulsion,
-    SPH_Shifting, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion;
+    SPH_Shifting, SPH_BodyFluidForce, SPH_ContactSearch, SPH_BodyReduce, SPH_BodyMotion, SPH_Probes;
 
 PetscErrorCode SphLogRegister(void)
 {
@@ -34,5 +34,6 @@ PetscErrorCode SphLogRegister(void)
   PetscCall(PetscLogEventRegister("SphContactSearch", SPH_CLASSID, &SPH_ContactSearch));
   PetscCall(PetscLogEventRegister("SphBodyReduce", SPH_CLASSID, &SPH_BodyReduce));
   PetscCall(PetscLogEventRegister("SphBodyMotion", SPH_CLASSID, &SPH_BodyMotion));
+  PetscCall(PetscLogEventRegister("SphProbes", SPH_CLASSID, &SPH_Probes));
   PetscFunctionReturn(0);
 }

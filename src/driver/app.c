@@ -84,6 +84,11 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
       {"-wall_kn", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
       {"-wall_restitution", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
       {"-wall_friction", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
+      {"-gauges", water, "water (-fluid_boxes)"},
+      {"-probes", water, "water (-fluid_boxes)"},
+      {"-wall_probes", (PetscBool)(water && walls), "water and a tank or obstacles"},
+      {"-wall_forces", (PetscBool)(water && walls), "water and a tank or obstacles"},
+      {"-probe_interval", SphProbesActive(&sim->probes), "-gauges, -probes, -wall_probes or -wall_forces"},
   };
 
   PetscFunctionBeginUser;
@@ -178,7 +183,17 @@ static PetscErrorCode TSAdvance(void *ctx, SphTS *ts, PetscReal dt)
 }
 static PetscErrorCode TSPostStep(void *ctx, SphTS *ts)
 {
-  return SphStepperPostStep(&((SphSim *)ctx)->stepper, ts);
+  SphSim   *sim = (SphSim *)ctx;
+  PetscBool bad;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphStepperPostStep(&sim->stepper, ts));
+  /* the probes, where asked for, sample a step that passed the guard (every rank knows alike) */
+  if (SphProbesActive(&sim->probes)) {
+    PetscCall(SphStepperFailed(&sim->stepper, &bad));
+    if (!bad) PetscCall(SphProbesSample(&sim->probes, ts->t, ts->step, &sim->ps, &sim->grid, &sim->fluid, &sim->boundary));
+  }
+  PetscFunctionReturn(0);
 }
 static PetscErrorCode TSMonitor(void *ctx, SphTS *ts)
 {
@@ -340,6 +355,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
   PetscCall(SphBoundarySetFromOptions(&sim->boundary, &sim->scheme, sim->comm));
   PetscCall(SphCheckpointSetFromOptions(&sim->ckpt, sim->comm));
+  PetscCall(SphProbesSetFromOptions(&sim->probes, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -417,6 +433,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphStepperView(&sim->stepper, v));
   PetscCall(SphIOView(sim->io, v));
   PetscCall(SphIOSetUp(sim->io, &sim->fluid, &sim->boundary));
+  PetscCall(SphProbesSetUp(&sim->probes, &sim->scene, &sim->fluid, &sim->boundary, sim->io, sim->ckpt.restarting));
+  PetscCall(SphProbesView(&sim->probes, v));
   {
     PetscBool none;
     PetscCall(SphIOIsOff(sim->io, &none));
@@ -484,6 +502,7 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphBodiesDestroy(&sim->bodies));
   PetscCall(SphBoundaryDestroy(&sim->boundary));
   PetscCall(SphCheckpointDestroy(&sim->ckpt));
+  PetscCall(SphProbesDestroy(&sim->probes));
   PetscFunctionReturn(0);
 }
 
