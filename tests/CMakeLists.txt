@@ -47,6 +47,7 @@ set(SPHDEM_TEST_CMAKE
   partition.cmake
   scene.cmake
   scene_bodies.cmake
+  scene_probes.cmake
   scene_restart.cmake
   scene_signal.cmake
   stability.cmake

@@ -139,8 +139,6 @@ PetscErrorCode SphProbesSetUp(SphProbes *p, const SphScene *sc, const SphFluid *
 
   PetscFunctionBeginUser;
   if (!p->active) PetscFunctionReturn(0);
-  PetscCall(SphIOIsOff(io, &off));
-  PetscCheck(!off, comm, PETSC_ERR_ARG_INCOMP, "-gauges, -probes, -wall_probes and -wall_forces write their files to -out_dir: remove -out_none");
   /* where a point may be: inside the tank's inner box (any height above its floor: the tank is
      open), else inside the domain box */
   for (int d = 0; d < 3; d++) {
@@ -172,6 +170,9 @@ PetscErrorCode SphProbesSetUp(SphProbes *p, const SphScene *sc, const SphFluid *
     PetscCheck(in && dmin < 0.5 * fl->kernel.support, comm, PETSC_ERR_ARG_OUTOFRANGE, "-wall_probes: probe %" PetscInt_FMT " at (%g, %g, %g) m is %g m from the nearest wall or obstacle, farther than h = %g m: put it on a wall's face", k,
                (double)x[0], (double)x[1], (double)x[2], (double)dmin, (double)(0.5 * fl->kernel.support));
   }
+  /* the points are right: can the files be written? */
+  PetscCall(SphIOIsOff(io, &off));
+  PetscCheck(!off, comm, PETSC_ERR_ARG_INCOMP, "-gauges, -probes, -wall_probes and -wall_forces write their files to -out_dir: remove -out_none");
   /* the gauges' column: from the tank's floor (or the domain's bottom) to the domain's top */
   if (p->ngauge) {
     p->z0 = tlo[2];

@@ -1,0 +1,31 @@
+# Probes (probes.h, doc/usage.md "Probes"): gauges, pressure and velocity probes, wall probes and
+# wall forces of water at rest (tests/scenes/probe_tank.opts), sampled every step on 1, 2 and 3
+# ranks; check_probes.py compares the first with rho0 g (H - z), the depth and the weight, and the
+# three with one another (to 1e-9). Bad probe options fail naming the option; the SphProbes event
+# runs only where a probe is asked for.
+set(probe_dir ${SPHDEM_SCENE_OUT}/scene_probes)
+sphdem_scene_clean(probes)
+foreach(np 1 2 3)
+  sphdem_scene_run(probes np${np} ${np} 120 -options_file ${SPHDEM_SCENES}/probe_tank.opts)
+endforeach()
+add_test(NAME scene_probes_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py
+         ${probe_dir}/np1 ${probe_dir}/np2 ${probe_dir}/np3)
+set_tests_properties(scene_probes_check PROPERTIES FIXTURES_REQUIRED scene_probes TIMEOUT 60)
+
+sphdem_scene_bad(probes_gauges_odd "-gauges expects 2 numbers per point .x,y in m., got 3 numbers" ${tiny} -gauges 0.01,0.01,0.02)
+sphdem_scene_bad(probes_count "-probes expects 3 numbers per point .x,y,z in m., got 4 numbers" ${tiny} -probes 0.01,0.01,0.01,0.02)
+sphdem_scene_bad(probes_outside "-probes: probe 1 at .0.07, 0.02, 0.01. m lies outside the tank" ${tiny} -probes 0.01,0.01,0.01,0.07,0.02,0.01)
+sphdem_scene_bad(probes_gauge_outside "-gauges: gauge 0 at .-0.01, 0.02. m lies outside the tank's inner box" ${tiny} -gauges -0.01,0.02)
+sphdem_scene_bad(probes_wall_far "-wall_probes: probe 0 at .* from the nearest wall or obstacle, farther than h" ${tiny} -dp 0.005 -wall_probes 0.025,0.02,0.04)
+sphdem_scene_bad(probes_interval "-probe_interval must be >= 0" ${tiny} -probes 0.01,0.01,0.01 -probe_interval -1)
+sphdem_scene_bad(probes_interval_alone "Option -probe_interval was given, but this scene has nothing for it to act on" ${tiny} -probe_interval 0.001)
+sphdem_scene_bad(probes_point_alone "-wall_forces_point was given without -wall_forces" ${tiny} -wall_forces_point 0,0,0)
+sphdem_scene_bad(probes_out_none "-gauges, -probes, -wall_probes and -wall_forces write their files to -out_dir: remove -out_none" ${tiny} -wall_forces)
+
+set(chk_ev ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_log_events.py)
+add_test(NAME effects_probes_off COMMAND ${chk_ev} --on SphFluidPairs --off SphProbes --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 5 -log_view)
+add_test(NAME effects_probes_on COMMAND ${chk_ev} --on SphFluidPairs,SphProbes --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -ts_max_steps 5 -log_view
+         -probes 0.01,0.01,0.01 -out_dir ${SPHDEM_SCENE_OUT}/effects_probes_on)
+set_tests_properties(effects_probes_off effects_probes_on PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)
