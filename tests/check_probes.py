@@ -11,9 +11,12 @@ scene on different rank counts) and checks, in every sample of the first:
     x = 0, L within 10 % of rho0 g H^2 W / 2 and the four together within 12 % of 4 times it (the
     vertical edges of the tank belong to the x walls), the centre of pressure within 15 % of H / 3;
 and that every other run's files equal the first's to 1e-9 of each column's largest value (the
-sums are integers, so only the particles' own round-off may differ with the rank count)."""
+sums are integers, so only the particles' own round-off may differ with the rank count), with one
+row per step (no step twice, none missing: also across a restart), and that each run's probes.h5
+holds its CSV tables (columns, units and values)."""
 import sys
 
+import h5py
 import numpy as np
 
 RHO0, G, H, DP, L = 1000.0, 9.81, 0.06, 0.005, 0.06
@@ -85,6 +88,18 @@ def physics(d):
         check(np.all(np.abs(zc / (H / 3) - 1) < 0.15), f"{lo}: centre of pressure at z = {zc.min() * 1e3:.2f} .. {zc.max() * 1e3:.2f} mm (H / 3 = {H / 3 * 1e3:.1f} mm)")
 
 
+def tables(d):
+    with h5py.File(f"{d}/probes.h5", "r") as f:
+        for name in FILES:
+            head, a = read(d, name)
+            steps = a[:, 1]
+            check(np.array_equal(steps, np.arange(1, len(a) + 1)), f"{d} {name}: steps 1 .. {len(a)}, each once")
+            t = f[name]
+            cols = [f"{c} [{'-' if u == '1' else u}]" for c, u in zip(t.attrs["columns"].decode().split(","), t.attrs["units"].decode().split(","))]
+            e = np.abs(t[:] - a).max() / max(np.abs(a).max(), 1e-300) if t.shape == a.shape else np.inf
+            check(cols == head and e < 1e-11, f"{d} {name}: probes.h5 {t.shape} holds the CSV's columns and values (to {e:.1e})")
+
+
 def ranks(dirs):
     for name in FILES:
         h0, a0 = read(dirs[0], name)
@@ -103,6 +118,8 @@ def main():
     if not dirs:
         sys.exit(__doc__)
     physics(dirs[0])
+    for d in dirs:
+        tables(d)
     ranks(dirs)
     if fails:
         print(f"check_probes.py: FAIL: {len(fails)} check(s)")

@@ -1,7 +1,7 @@
 # Probes (probes.h, doc/usage.md "Probes"): gauges, pressure and velocity probes, wall probes and
 # wall forces of water at rest (tests/scenes/probe_tank.opts), sampled every step on 1, 2 and 3
 # ranks; check_probes.py compares the first with rho0 g (H - z), the depth and the weight, and the
-# three with one another (to 1e-9). Bad probe options fail naming the option; the SphProbes event
+# three with one another (to 1e-9), and each CSV with its table in probes.h5. Bad probe options fail naming the option; the SphProbes event
 # runs only where a probe is asked for.
 set(probe_dir ${SPHDEM_SCENE_OUT}/scene_probes)
 sphdem_scene_clean(probes)
@@ -11,6 +11,20 @@ endforeach()
 add_test(NAME scene_probes_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py
          ${probe_dir}/np1 ${probe_dir}/np2 ${probe_dir}/np3)
 set_tests_properties(scene_probes_check PROPERTIES FIXTURES_REQUIRED scene_probes TIMEOUT 60)
+
+# Restart: the 2-rank run stopped after 74 of its 148 steps with a checkpoint and continued into the
+# same -out_dir keeps the rows up to the restart and gives the uninterrupted run's tables (CSV and
+# probes.h5) to 1e-9.
+set(prs ${SPHDEM_SCENE_OUT}/scene_probes_restart)
+sphdem_scene_clean(probes_restart)
+set(prs_cmd ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/probe_tank.opts -out_dir ${prs})
+add_test(NAME scene_probes_restart_first COMMAND ${prs_cmd} -ts_max_steps 74 -ts_checkpoint_interval 1)
+add_test(NAME scene_probes_restart_second COMMAND ${SPHDEM_RUN_EXPECT} "--expect=Restart: .* step 74" -- ${prs_cmd} -ts_restart ${prs}/checkpoint.h5)
+set_tests_properties(scene_probes_restart_first PROPERTIES FIXTURES_REQUIRED scene_probes_restart_clean FIXTURES_SETUP scene_probes_restart1)
+set_tests_properties(scene_probes_restart_second PROPERTIES FIXTURES_REQUIRED "scene_probes_restart_clean;scene_probes_restart1" FIXTURES_SETUP scene_probes_restart)
+set_tests_properties(scene_probes_restart_first scene_probes_restart_second PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
+add_test(NAME scene_probes_restart_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py ${probe_dir}/np2 ${prs})
+set_tests_properties(scene_probes_restart_check PROPERTIES FIXTURES_REQUIRED "scene_probes;scene_probes_restart" TIMEOUT 60)
 
 sphdem_scene_bad(probes_gauges_odd "-gauges expects 2 numbers per point .x,y in m., got 3 numbers" ${tiny} -gauges 0.01,0.01,0.02)
 sphdem_scene_bad(probes_count "-probes expects 3 numbers per point .x,y,z in m., got 4 numbers" ${tiny} -probes 0.01,0.01,0.01,0.02)

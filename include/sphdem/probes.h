@@ -39,6 +39,16 @@
 #define SPH_PROBES_MAX     256 /* gauges, probes and wall probes, each */
 #define SPH_PROBES_WALL_NQ 14  /* sums per wall probe: the linear fit's moments */
 
+/* The tables, one CSV each and one dataset of probes.h5 each (doc/usage.md, "Probes"). */
+enum { SPH_PROBES_GAUGES, SPH_PROBES_POINTS, SPH_PROBES_WALL_POINTS, SPH_PROBES_WALL_FORCES, SPH_PROBES_NTABLE };
+typedef struct {
+  PetscInt   ncol; /* t, step and the values; 0: not written */
+  FILE      *csv;  /* rank 0 */
+  double    *rows; /* rank 0: the rows since the last flush to probes.h5 */
+  PetscInt   nrows, cap;
+  PetscInt64 nh5; /* rows in probes.h5 */
+} SphProbesTable;
+
 typedef struct {
   MPI_Comm    comm;
   PetscMPIInt rank;
@@ -61,14 +71,17 @@ typedef struct {
   int64_t         *buf, *rbuf;
   PetscInt         len;
   int64_t          failed; /* rank 0: writing the last sample failed */
-  FILE            *fg, *fp, *fwp, *fwf;
+  SphProbesTable   tab[SPH_PROBES_NTABLE];
+  char             dir[PETSC_MAX_PATH_LEN];
+  SphIO            io;
 } SphProbes;
 
 PETSC_EXTERN PetscErrorCode SphProbesSetFromOptions(SphProbes *, MPI_Comm);
 /* Checks every point against the scene (sc, its domain set), sizes the buffers and opens the CSV
-   files in the output directory (rank 0; error on every rank if that fails), anew or, restarting,
-   appending to what is there. fl, bd: set up; bd: its walls known. */
-PETSC_EXTERN PetscErrorCode SphProbesSetUp(SphProbes *, const SphScene *sc, const SphFluid *fl, const SphBoundary *bd, SphIO io, PetscBool restarting);
+   files in the output directory (rank 0; error on every rank if that fails): anew, or, restarting
+   at t_restart >= 0 (a new run: -1), keeping the rows up to t_restart of the files and of probes.h5
+   that this run's options write alike. fl, bd: set up; bd: its walls known. */
+PETSC_EXTERN PetscErrorCode SphProbesSetUp(SphProbes *, const SphScene *sc, const SphFluid *fl, const SphBoundary *bd, SphIO io, PetscReal t_restart);
 PETSC_EXTERN PetscErrorCode SphProbesView(const SphProbes *, PetscViewer);
 /* Has the run asked for any probe? */
 static inline PetscBool SphProbesActive(const SphProbes *p)
@@ -79,5 +92,8 @@ static inline PetscBool SphProbesActive(const SphProbes *p)
    alike from t): the owned particles of ps, sorted in g's cell lists, fl's rates of the last force
    evaluation (indexed as ps), bd's wetted masses. Collective. */
 PETSC_EXTERN PetscErrorCode SphProbesSample(SphProbes *, PetscReal t, PetscInt step, SphParticles *ps, const SphGrid *g, const SphFluid *fl, const SphBoundary *bd);
+/* Append the rows since the last flush to D/probes.h5 (rank 0; collective for the error): at each
+   particle output and at the end. */
+PETSC_EXTERN PetscErrorCode SphProbesFlush(SphProbes *);
 PETSC_EXTERN PetscErrorCode SphProbesDestroy(SphProbes *);
 #endif

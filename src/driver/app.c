@@ -209,7 +209,10 @@ static PetscErrorCode TSOutputDue(void *ctx, SphTS *ts, PetscBool *due)
 }
 static PetscErrorCode TSOutput(void *ctx, SphTS *ts)
 {
-  return SphStepperWriteOutput(&((SphSim *)ctx)->stepper, ts);
+  PetscFunctionBeginUser;
+  PetscCall(SphStepperWriteOutput(&((SphSim *)ctx)->stepper, ts));
+  PetscCall(SphProbesFlush(&((SphSim *)ctx)->probes));
+  PetscFunctionReturn(0);
 }
 static PetscErrorCode TSCheckpoint(void *ctx, SphTS *ts)
 {
@@ -433,7 +436,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphStepperView(&sim->stepper, v));
   PetscCall(SphIOView(sim->io, v));
   PetscCall(SphIOSetUp(sim->io, &sim->fluid, &sim->boundary));
-  PetscCall(SphProbesSetUp(&sim->probes, &sim->scene, &sim->fluid, &sim->boundary, sim->io, sim->ckpt.restarting));
+  PetscCall(SphProbesSetUp(&sim->probes, &sim->scene, &sim->fluid, &sim->boundary, sim->io, sim->ckpt.restarting ? sim->ts.t : -1));
   PetscCall(SphProbesView(&sim->probes, v));
   {
     PetscBool none;
@@ -458,6 +461,7 @@ PetscErrorCode SphSimRun(SphSim *sim)
   if (sim->help) PetscFunctionReturn(0);
   PetscCall(SphTSSolve(&sim->ts, sim->comm));
   PetscCall(SphBodyIOFlush(&sim->bodyio));
+  PetscCall(SphProbesFlush(&sim->probes));
   PetscCall(SphStepperGetTotals(&sim->stepper, &steps, &pairs));
   PetscCall(SphPeakRSS(&rss));
   rssd   = rss - sim->rss0;

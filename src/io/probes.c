@@ -3,6 +3,8 @@
 #include <sphdem/probes.h>
 #include <sphdem/log.h>
 #include <sphdem/vec3.h>
+#include <hdf5.h>
+#include <stdlib.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -60,76 +62,180 @@ static PetscReal BoxDistance(const PetscReal *b, const PetscReal x[3])
   return PetscSqrtReal(s);
 }
 
-static const char *WallName(PetscInt w, PetscInt ntank, char buf[], size_t len)
+static const char *const sph_probes_table[SPH_PROBES_NTABLE] = {"gauges", "probes", "wall_probes", "wall_forces"};
+
+/* The comma-separated column names and units of table k (the CSV header pairs them, probes.h5 has
+   them as attributes); 0, or -1 if they do not fit. */
+static int Columns(const SphProbes *p, int k, char names[], char units[], size_t len)
 {
   static const char *tank[] = {"floor", "wall_x0", "wall_x1", "wall_y0", "wall_y1"};
-  if (w < ntank) return tank[w];
-  (void)snprintf(buf, len, "obstacle%d", (int)(w - ntank));
-  return buf;
+  size_t             ln, lu;
+  int                bad = 0;
+
+  ln = (size_t)snprintf(names, len, "t,step");
+  lu = (size_t)snprintf(units, len, "s,1");
+#define ADD(nf, nv, u)                                        \
+  do {                                                        \
+    bad |= ln >= len || lu >= len;                            \
+    if (!bad) {                                               \
+      ln += (size_t)snprintf(names + ln, len - ln, nf, nv);   \
+      lu += (size_t)snprintf(units + lu, len - lu, ",%s", u); \
+    }                                                         \
+  } while (0)
+  if (k == SPH_PROBES_GAUGES)
+    for (PetscInt i = 0; i < p->ngauge; i++) ADD(",gauge%d_z", (int)i, "m");
+  if (k == SPH_PROBES_POINTS)
+    for (PetscInt i = 0; i < p->nprobe; i++) {
+      ADD(",probe%d_p", (int)i, "Pa");
+      ADD(",probe%d_u", (int)i, "m/s");
+      ADD(",probe%d_v", (int)i, "m/s");
+      ADD(",probe%d_w", (int)i, "m/s");
+      ADD(",probe%d_sum", (int)i, "1");
+    }
+  if (k == SPH_PROBES_WALL_POINTS)
+    for (PetscInt i = 0; i < p->nwprobe; i++) {
+      ADD(",wprobe%d_p", (int)i, "Pa");
+      ADD(",wprobe%d_sum", (int)i, "1");
+    }
+  if (k == SPH_PROBES_WALL_FORCES)
+    for (PetscInt w = 0; w < p->nwall; w++) {
+      char nm[32];
+      if (w < p->ntank) (void)snprintf(nm, sizeof(nm), "%s", tank[w]);
+      else (void)snprintf(nm, sizeof(nm), "obstacle%d", (int)(w - p->ntank));
+      ADD(",%s_Fx", nm, "N");
+      ADD(",%s_Fy", nm, "N");
+      ADD(",%s_Fz", nm, "N");
+      ADD(",%s_Mx", nm, "N m");
+      ADD(",%s_My", nm, "N m");
+      ADD(",%s_Mz", nm, "N m");
+    }
+#undef ADD
+  return bad || ln >= len || lu >= len ? -1 : 0;
 }
 
-/* Open D/name (rank 0) and write its header unless appending to a file that has one; the error, if
-   any, reaches every rank. */
-static PetscErrorCode OpenCSV(SphProbes *p, const char *dir, const char *name, PetscBool append, FILE **fp, PetscErrorCode (*header)(SphProbes *, FILE *))
+/* The CSV header: name [unit] per column, [-] for "1". */
+static void CSVHeader(const char *names, const char *units, char out[], size_t len)
 {
-  int  err = 0;
-  char path[PETSC_MAX_PATH_LEN];
+  const char *n = names, *u = units;
+  size_t      l = 0;
+  out[0]        = 0;
+  while (*n && l < len) {
+    const size_t nn = strcspn(n, ","), nu = strcspn(u, ",");
+    const int    one = nu == 1 && u[0] == '1';
+    l += (size_t)snprintf(out + l, len - l, "%s%.*s [%.*s]", l ? "," : "", (int)nn, n, one ? 1 : (int)nu, one ? "-" : u);
+    n += nn + (n[nn] == ',');
+    u += nu + (u[nu] == ',');
+  }
+}
+
+/* Restarting at t_restart: keep the header and the rows up to t_restart of D/name.csv, if it is this
+   run's table (the same header), else start it anew; rank 0. 0 or an errno. */
+static int TruncateCSV(const char *path, const char *header, PetscReal t_restart)
+{
+  FILE  *f    = fopen(path, "r"), *o;
+  char  *line = NULL, tmp[PETSC_MAX_PATH_LEN];
+  size_t cap  = 0;
+  int    err = 0, first = 1, keep = 0;
+
+  if (!f) return 0; /* nothing to keep */
+  if (snprintf(tmp, sizeof(tmp), "%s.tmp", path) >= (int)sizeof(tmp)) {
+    fclose(f);
+    return ENAMETOOLONG;
+  }
+  if (!(o = fopen(tmp, "w"))) {
+    fclose(f);
+    return errno ? errno : EIO;
+  }
+  while (getline(&line, &cap, f) > 0) {
+    if (first) {
+      keep  = strncmp(line, header, strlen(header)) == 0 && (line[strlen(header)] == '\n' || !line[strlen(header)]);
+      first = 0;
+      if (!keep) break;
+      fputs(line, o);
+      continue;
+    }
+    if (strtod(line, NULL) <= t_restart * (1 + 1e-12)) fputs(line, o);
+  }
+  free(line);
+  fclose(f);
+  if (fclose(o) != 0) err = EIO;
+  if (!err && keep && rename(tmp, path) != 0) err = errno;
+  if (!keep) remove(tmp), remove(path);
+  return err;
+}
+
+/* Restarting at t_restart: probes.h5's tables keep their rows up to t_restart (rows[k] of them), a
+   table of another shape or that this run does not write goes; rank 0. 0 or -1. */
+static int TruncateH5(SphProbes *p, const char *path, PetscReal t_restart)
+{
+  hid_t fid;
+  int   bad = 0;
+
+  H5E_BEGIN_TRY
+  {
+    fid = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  }
+  H5E_END_TRY;
+  if (fid < 0) return 0; /* none yet: written anew */
+  for (int k = 0; k < SPH_PROBES_NTABLE && !bad; k++) {
+    SphProbesTable *tb = &p->tab[k];
+    hid_t           d, sp;
+    hsize_t         dims[2] = {0, 0};
+    if (H5Lexists(fid, sph_probes_table[k], H5P_DEFAULT) <= 0) continue;
+    d  = H5Dopen2(fid, sph_probes_table[k], H5P_DEFAULT);
+    sp = d < 0 ? -1 : H5Dget_space(d);
+    if (sp < 0 || H5Sget_simple_extent_ndims(sp) != 2 || H5Sget_simple_extent_dims(sp, dims, NULL) < 0) bad = 1;
+    if (!bad && tb->ncol && dims[1] == (hsize_t)tb->ncol) {
+      double *rows = dims[0] ? malloc(sizeof(double) * dims[0] * dims[1]) : NULL;
+      hsize_t n    = 0;
+      if (dims[0] && (!rows || H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows) < 0)) bad = 1;
+      while (!bad && n < dims[0] && rows[n * dims[1]] <= t_restart * (1 + 1e-12)) n++;
+      free(rows);
+      dims[0] = n;
+      if (!bad && H5Dset_extent(d, dims) < 0) bad = 1;
+      tb->nh5 = (PetscInt64)n;
+    } else if (!bad) tb->nh5 = -1; /* deleted below */
+    if (sp >= 0) H5Sclose(sp);
+    if (d >= 0) H5Dclose(d);
+    if (!bad && tb->nh5 < 0) {
+      bad     = H5Ldelete(fid, sph_probes_table[k], H5P_DEFAULT) < 0;
+      tb->nh5 = 0;
+    }
+  }
+  if (H5Fclose(fid) < 0) bad = 1;
+  return bad ? -1 : 0;
+}
+
+/* Open D/<table>.csv (rank 0), anew with its header, or restarting, after TruncateCSV; the error,
+   if any, reaches every rank. */
+static PetscErrorCode OpenTable(SphProbes *p, int k, PetscInt ncol, PetscReal t_restart)
+{
+  SphProbesTable *tb  = &p->tab[k];
+  int             err = 0;
+  char            path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/%s", dir, name));
+  tb->ncol = ncol;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/%s.csv", p->dir, sph_probes_table[k]));
   if (p->rank == 0) {
-    FILE *f = fopen(path, append ? "a" : "w");
-    if (!f) err = errno ? errno : EIO;
-    else if (!append || ftell(f) == 0) {
-      PetscCall(header(p, f));
-      if (ferror(f)) err = EIO;
+    static char names[65536], units[65536], header[3 * 65536];
+    FILE       *f;
+    if (Columns(p, k, names, units, sizeof(names))) err = ENAMETOOLONG;
+    if (!err) CSVHeader(names, units, header, sizeof(header));
+    if (!err && t_restart >= 0) err = TruncateCSV(path, header, t_restart);
+    if (!err) {
+      f = fopen(path, t_restart >= 0 ? "a" : "w");
+      if (!f) err = errno ? errno : EIO;
+      else if (ftell(f) == 0 && fprintf(f, "%s\n", header) < 0) err = EIO;
+      tb->csv = f;
     }
-    *fp = f;
   }
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, p->comm));
   PetscCheck(!err, p->comm, PETSC_ERR_FILE_OPEN, "Cannot write %s: %s", path, strerror(err));
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode HeaderGauges(SphProbes *p, FILE *f)
-{
-  PetscFunctionBeginUser;
-  fprintf(f, "t [s],step [-]");
-  for (PetscInt k = 0; k < p->ngauge; k++) fprintf(f, ",gauge%d_z [m]", (int)k);
-  fprintf(f, "\n");
-  PetscFunctionReturn(0);
-}
-static PetscErrorCode HeaderProbes(SphProbes *p, FILE *f)
-{
-  PetscFunctionBeginUser;
-  fprintf(f, "t [s],step [-]");
-  for (PetscInt k = 0; k < p->nprobe; k++) fprintf(f, ",probe%d_p [Pa],probe%d_u [m/s],probe%d_v [m/s],probe%d_w [m/s],probe%d_sum [-]", (int)k, (int)k, (int)k, (int)k, (int)k);
-  fprintf(f, "\n");
-  PetscFunctionReturn(0);
-}
-static PetscErrorCode HeaderWallProbes(SphProbes *p, FILE *f)
-{
-  PetscFunctionBeginUser;
-  fprintf(f, "t [s],step [-]");
-  for (PetscInt k = 0; k < p->nwprobe; k++) fprintf(f, ",wprobe%d_p [Pa],wprobe%d_sum [-]", (int)k, (int)k);
-  fprintf(f, "\n");
-  PetscFunctionReturn(0);
-}
-static PetscErrorCode HeaderWallForces(SphProbes *p, FILE *f)
-{
-  char buf[32];
-
-  PetscFunctionBeginUser;
-  fprintf(f, "t [s],step [-]");
-  for (PetscInt w = 0; w < p->nwall; w++) {
-    const char *nm = WallName(w, p->ntank, buf, sizeof(buf));
-    fprintf(f, ",%s_Fx [N],%s_Fy [N],%s_Fz [N],%s_Mx [N m],%s_My [N m],%s_Mz [N m]", nm, nm, nm, nm, nm, nm);
-  }
-  fprintf(f, "\n");
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode SphProbesSetUp(SphProbes *p, const SphScene *sc, const SphFluid *fl, const SphBoundary *bd, SphIO io, PetscBool restarting)
+PetscErrorCode SphProbesSetUp(SphProbes *p, const SphScene *sc, const SphFluid *fl, const SphBoundary *bd, SphIO io, PetscReal t_restart)
 {
   const MPI_Comm   comm = p->comm;
   const PetscReal *lo = sc->domain_lo, *hi = sc->domain_hi;
@@ -205,11 +311,23 @@ PetscErrorCode SphProbesSetUp(SphProbes *p, const SphScene *sc, const SphFluid *
   p->len = p->ngauge * p->nz + 5 * p->nprobe + SPH_PROBES_WALL_NQ * p->nwprobe + (p->wall_forces ? 6 * p->nwall : 0) + 1;
   PetscCall(PetscMalloc2(p->len, &p->buf, p->len, &p->rbuf));
   PetscCall(SphIOGetDirectory(io, &dir));
-  if (p->ngauge) PetscCall(OpenCSV(p, dir, "gauges.csv", restarting, &p->fg, HeaderGauges));
-  if (p->nprobe) PetscCall(OpenCSV(p, dir, "probes.csv", restarting, &p->fp, HeaderProbes));
-  if (p->nwprobe) PetscCall(OpenCSV(p, dir, "wall_probes.csv", restarting, &p->fwp, HeaderWallProbes));
-  if (p->wall_forces) PetscCall(OpenCSV(p, dir, "wall_forces.csv", restarting, &p->fwf, HeaderWallForces));
-  p->next = 0;
+  PetscCall(PetscStrncpy(p->dir, dir, sizeof(p->dir)));
+  p->io = io;
+  if (p->ngauge) PetscCall(OpenTable(p, SPH_PROBES_GAUGES, 2 + p->ngauge, t_restart));
+  if (p->nprobe) PetscCall(OpenTable(p, SPH_PROBES_POINTS, 2 + 5 * p->nprobe, t_restart));
+  if (p->nwprobe) PetscCall(OpenTable(p, SPH_PROBES_WALL_POINTS, 2 + 2 * p->nwprobe, t_restart));
+  if (p->wall_forces) PetscCall(OpenTable(p, SPH_PROBES_WALL_FORCES, 2 + 6 * p->nwall, t_restart));
+  {
+    int  err = 0;
+    char path[PETSC_MAX_PATH_LEN];
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/probes.h5", p->dir));
+    /* a new run's tables start empty, whatever an earlier run left */
+    if (p->rank == 0) err = t_restart >= 0 ? TruncateH5(p, path, t_restart) : (remove(path) != 0 && errno != ENOENT);
+    PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, p->comm));
+    PetscCheck(!err, p->comm, PETSC_ERR_FILE_WRITE, "Cannot keep the rows up to the restart in %s", path);
+  }
+  /* the first sample after the restart's time (a new run: after its first step) */
+  p->next = t_restart >= 0 && p->interval > 0 ? (PetscFloorReal(t_restart / p->interval + 1e-9) + 1) * p->interval : 0;
   PetscFunctionReturn(0);
 }
 
@@ -392,12 +510,30 @@ static PetscReal GaugeHeight(const SphProbes *p, const int64_t *col)
   return p->z0;
 }
 
-static void WriteRow(FILE *fp, PetscReal t, PetscInt step, PetscInt n, const PetscReal *v)
+/* Rank 0: one row of table k, [t, step, v...], to its CSV (flushed: a killed run keeps its rows) and
+   to the rows that the next SphProbesFlush appends to probes.h5; nonzero if the write failed. */
+static int AppendRow(SphProbes *p, int k, PetscReal t, PetscInt step, const PetscReal *v)
 {
-  fprintf(fp, "%.12g,%" PetscInt_FMT, (double)t, step);
-  for (PetscInt k = 0; k < n; k++) fprintf(fp, ",%.12g", (double)v[k]);
-  fprintf(fp, "\n");
-  fflush(fp); /* a row per sample is cheap beside a step; a killed run keeps its rows */
+  SphProbesTable *tb  = &p->tab[k];
+  int             bad = 0;
+  double         *r;
+
+  if (tb->nrows == tb->cap) {
+    const PetscInt cap   = 2 * tb->cap + 64;
+    double        *grown = realloc(tb->rows, sizeof(double) * (size_t)cap * (size_t)tb->ncol);
+    if (!grown) return 1;
+    tb->rows = grown;
+    tb->cap  = cap;
+  }
+  r    = tb->rows + (size_t)tb->nrows++ * (size_t)tb->ncol;
+  r[0] = t;
+  r[1] = (double)step;
+  for (PetscInt c = 2; c < tb->ncol; c++) r[c] = v[c - 2];
+  bad |= fprintf(tb->csv, "%.12g,%" PetscInt_FMT, (double)t, step) < 0;
+  for (PetscInt c = 2; c < tb->ncol; c++) bad |= fprintf(tb->csv, ",%.12g", r[c]) < 0;
+  bad |= fprintf(tb->csv, "\n") < 0;
+  bad |= fflush(tb->csv) != 0;
+  return bad;
 }
 
 PetscErrorCode SphProbesSample(SphProbes *p, PetscReal t, PetscInt step, SphParticles *ps, const SphGrid *g, const SphFluid *fl, const SphBoundary *bd)
@@ -430,12 +566,11 @@ PetscErrorCode SphProbesSample(SphProbes *p, PetscReal t, PetscInt step, SphPart
     pq = gq + p->ngauge * p->nz;
     wq = pq + 5 * p->nprobe;
     fq = wq + SPH_PROBES_WALL_NQ * p->nwprobe;
-    if (p->fg) {
+    if (p->tab[SPH_PROBES_GAUGES].csv) {
       for (PetscInt k = 0; k < p->ngauge; k++) row[k] = GaugeHeight(p, gq + k * p->nz);
-      WriteRow(p->fg, t, step, p->ngauge, row);
-      bad |= ferror(p->fg);
+      bad |= AppendRow(p, SPH_PROBES_GAUGES, t, step, row);
     }
-    if (p->fp) {
+    if (p->tab[SPH_PROBES_POINTS].csv) {
       for (PetscInt k = 0; k < p->nprobe; k++) {
         const PetscReal S = (PetscReal)pq[5 * k] / p->qf;
         /* Shepard: the sums over S; no water within the support: zeros */
@@ -443,25 +578,22 @@ PetscErrorCode SphProbesSample(SphProbes *p, PetscReal t, PetscInt step, SphPart
         for (int d = 0; d < 3; d++) row[5 * k + 1 + d] = S > 0 ? (PetscReal)pq[5 * k + 2 + d] / p->qv / S : 0;
         row[5 * k + 4] = S;
       }
-      WriteRow(p->fp, t, step, 5 * p->nprobe, row);
-      bad |= ferror(p->fp);
+      bad |= AppendRow(p, SPH_PROBES_POINTS, t, step, row);
     }
-    if (p->fwp) {
+    if (p->tab[SPH_PROBES_WALL_POINTS].csv) {
       for (PetscInt k = 0; k < p->nwprobe; k++) {
         row[2 * k]     = WallProbePressure(p, wq + SPH_PROBES_WALL_NQ * k);
         row[2 * k + 1] = (PetscReal)wq[SPH_PROBES_WALL_NQ * k] / p->qf;
       }
-      WriteRow(p->fwp, t, step, 2 * p->nwprobe, row);
-      bad |= ferror(p->fwp);
+      bad |= AppendRow(p, SPH_PROBES_WALL_POINTS, t, step, row);
     }
-    if (p->fwf) {
+    if (p->tab[SPH_PROBES_WALL_FORCES].csv) {
       for (PetscInt w = 0; w < p->nwall; w++)
         for (int d = 0; d < 3; d++) {
           row[6 * w + d]     = (PetscReal)fq[6 * w + d] / p->qF[w];
           row[6 * w + 3 + d] = (PetscReal)fq[6 * w + 3 + d] / p->qM[w];
         }
-      WriteRow(p->fwf, t, step, 6 * p->nwall, row);
-      bad |= ferror(p->fwf);
+      bad |= AppendRow(p, SPH_PROBES_WALL_FORCES, t, step, row);
     }
     p->failed = bad ? 1 : 0; /* every rank learns it from the next sample's reduction */
   }
@@ -469,14 +601,100 @@ PetscErrorCode SphProbesSample(SphProbes *p, PetscReal t, PetscInt step, SphPart
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphProbesDestroy(SphProbes *p)
+/* Rank 0: append the rows since the last flush to probes.h5's tables (created with their column
+   names and units, and the run's attributes); 0 or -1. */
+static int WriteH5(SphProbes *p)
 {
-  FILE *fs[4] = {p->fg, p->fp, p->fwp, p->fwf};
+  char  path[PETSC_MAX_PATH_LEN];
+  hid_t fid;
+  int   bad = 0;
+
+  if (snprintf(path, sizeof(path), "%s/probes.h5", p->dir) >= (int)sizeof(path)) return -1;
+  H5E_BEGIN_TRY
+  {
+    fid = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  }
+  H5E_END_TRY;
+  if (fid < 0) {
+    if ((fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)) < 0) return -1;
+    if (SphIOWriteRunAttributes(p->io, fid) != 0) bad = 1;
+  }
+  for (int k = 0; k < SPH_PROBES_NTABLE && !bad; k++) {
+    SphProbesTable *tb = &p->tab[k];
+    hsize_t         dims[2], start[2], count[2];
+    hid_t           d, fs, ms;
+    if (!tb->ncol || !tb->nrows) continue;
+    if (H5Lexists(fid, sph_probes_table[k], H5P_DEFAULT) > 0) d = H5Dopen2(fid, sph_probes_table[k], H5P_DEFAULT);
+    else {
+      static char   names[65536], units[65536];
+      const hsize_t zero[2] = {0, (hsize_t)tb->ncol}, maxd[2] = {H5S_UNLIMITED, (hsize_t)tb->ncol}, chunk[2] = {256, (hsize_t)tb->ncol};
+      hid_t         sp = H5Screate_simple(2, zero, maxd), pl = H5Pcreate(H5P_DATASET_CREATE), as = H5Screate(H5S_SCALAR), at = H5Tcopy(H5T_C_S1);
+      H5Pset_chunk(pl, 2, chunk);
+      d = H5Dcreate2(fid, sph_probes_table[k], H5T_IEEE_F64LE, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
+      if (d < 0 || Columns(p, k, names, units, sizeof(names))) bad = 1;
+      for (int a = 0; a < 2 && !bad; a++) {
+        const char *val = a ? units : names;
+        hid_t       attr;
+        H5Tset_size(at, strlen(val) + 1);
+        attr = H5Acreate2(d, a ? "units" : "columns", at, as, H5P_DEFAULT, H5P_DEFAULT);
+        if (attr < 0 || H5Awrite(attr, at, val) < 0) bad = 1;
+        if (attr >= 0) H5Aclose(attr);
+      }
+      H5Tclose(at);
+      H5Sclose(as);
+      H5Pclose(pl);
+      H5Sclose(sp);
+      tb->nh5 = 0;
+    }
+    if (d < 0 || bad) {
+      bad = 1;
+      break;
+    }
+    dims[0]  = (hsize_t)tb->nh5 + (hsize_t)tb->nrows;
+    dims[1]  = (hsize_t)tb->ncol;
+    start[0] = (hsize_t)tb->nh5;
+    start[1] = 0;
+    count[0] = (hsize_t)tb->nrows;
+    count[1] = dims[1];
+    if (H5Dset_extent(d, dims) < 0) bad = 1;
+    fs = H5Dget_space(d);
+    ms = H5Screate_simple(2, count, NULL);
+    if (bad || fs < 0 || ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0 || H5Dwrite(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, tb->rows) < 0) bad = 1;
+    if (ms >= 0) H5Sclose(ms);
+    if (fs >= 0) H5Sclose(fs);
+    H5Dclose(d);
+    if (!bad) {
+      tb->nh5 += tb->nrows;
+      tb->nrows = 0;
+    }
+  }
+  if (H5Fclose(fid) < 0) bad = 1;
+  return bad ? -1 : 0;
+}
+
+PetscErrorCode SphProbesFlush(SphProbes *p)
+{
+  int err = 0;
 
   PetscFunctionBeginUser;
-  for (int k = 0; k < 4; k++)
-    if (fs[k]) (void)fclose(fs[k]);
-  p->fg = p->fp = p->fwp = p->fwf = NULL;
+  if (!p->active) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(SPH_Output, 0, 0, 0, 0));
+  if (p->rank == 0) err = WriteH5(p);
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, p->comm));
+  PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
+  PetscCheck(!err, p->comm, PETSC_ERR_FILE_WRITE, "Cannot write %s/probes.h5", p->dir);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphProbesDestroy(SphProbes *p)
+{
+  PetscFunctionBeginUser;
+  for (int k = 0; k < SPH_PROBES_NTABLE; k++) {
+    if (p->tab[k].csv) (void)fclose(p->tab[k].csv);
+    free(p->tab[k].rows);
+    p->tab[k].csv  = NULL;
+    p->tab[k].rows = NULL;
+  }
   PetscCall(PetscFree2(p->buf, p->rbuf));
   PetscCall(PetscFree2(p->qF, p->qM));
   PetscFunctionReturn(0);
