@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """The probes of a still tank (tests/scenes/probe_tank.opts): check_probes.py DIR1 [DIR2 ...]
+or, for the same tank with a 20 mm cube on its floor at its centre, check_probes.py --obstacle DIR
 
 Reads gauges.csv, probes.csv, wall_probes.csv and wall_forces.csv of each run directory (the same
 scene on different rank counts) and checks, in every sample of the first:
@@ -13,7 +14,10 @@ scene on different rank counts) and checks, in every sample of the first:
 and that every other run's files equal the first's to 1e-9 of each column's largest value (the
 sums are integers, so only the particles' own round-off may differ with the rank count), with one
 row per step (no step twice, none missing: also across a restart), and that each run's probes.h5
-holds its CSV tables (columns, units and values)."""
+holds its CSV tables (columns, units and values).
+With --obstacle: the walls and the cube together carry the water's weight within 2 %, the cube
+rho0 g (H - 20 mm) times its top face within 3 %, with no horizontal force and no moment about its
+centre (the moment point of that run)."""
 import sys
 
 import h5py
@@ -113,14 +117,34 @@ def ranks(dirs):
             check(r <= 1e-9, f"{name}: {d} equals {dirs[0]} to {r:.1e} of each column's scale")
 
 
+def obstacle(d):
+    hf, f = read(d, "wall_forces")
+    weight = (NFLUID - 4**3) * RHO0 * DP**3 * G
+    walls = ["floor", "wall_x0", "wall_x1", "wall_y0", "wall_y1", "obstacle0"]
+    fz = sum(col(hf, f, f"{w}_Fz [N]") for w in walls)
+    e = np.abs(-fz / weight - 1).max()
+    check(e < 0.02, f"walls and cube: Fz within {100 * e:.2f} % of minus the weight {weight:.4f} N")
+    top = RHO0 * G * (H - 0.02) * 0.02**2
+    oz = col(hf, f, "obstacle0_Fz [N]")
+    e = np.abs(-oz / top - 1).max()
+    check(e < 0.03, f"cube: Fz within {100 * e:.2f} % of -rho0 g (H - 0.02) A_top = {-top:.4f} N (range {oz.min():.4f} .. {oz.max():.4f} N)")
+    side = max(np.abs(col(hf, f, f"obstacle0_F{c} [N]")).max() for c in "xy")
+    mom = max(np.abs(col(hf, f, f"obstacle0_M{c} [N m]")).max() for c in "xyz")
+    check(side < 1e-6 * top and mom < 1e-6 * top * 0.02, f"cube: |Fx|, |Fy| <= {side:.1e} N, |M| about its centre <= {mom:.1e} N m")
+
+
 def main():
-    dirs = sys.argv[1:]
-    if not dirs:
+    args = sys.argv[1:]
+    if args[:1] == ["--obstacle"] and len(args) == 2:
+        obstacle(args[1])
+        tables(args[1])
+    elif args and not args[0].startswith("-"):
+        physics(args[0])
+        for d in args:
+            tables(d)
+        ranks(args)
+    else:
         sys.exit(__doc__)
-    physics(dirs[0])
-    for d in dirs:
-        tables(d)
-    ranks(dirs)
     if fails:
         print(f"check_probes.py: FAIL: {len(fails)} check(s)")
         sys.exit(1)

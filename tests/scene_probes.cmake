@@ -12,6 +12,15 @@ add_test(NAME scene_probes_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE
          ${probe_dir}/np1 ${probe_dir}/np2 ${probe_dir}/np3)
 set_tests_properties(scene_probes_check PROPERTIES FIXTURES_REQUIRED scene_probes TIMEOUT 60)
 
+# A 20 mm cube on the floor at the tank's centre, moments about its centre (2 ranks, 40 steps): the
+# cube's force is the water's pressure on its top face, the walls and the cube carry the weight.
+sphdem_scene_clean(probes_obstacle)
+sphdem_scene_run(probes_obstacle np2 2 120 -options_file ${SPHDEM_SCENES}/probe_tank.opts -obstacle_boxes 0.02,0.02,0,0.04,0.04,0.02
+                 -wall_forces_point 0.03,0.03,0.01 -ts_max_steps 40)
+add_test(NAME scene_probes_obstacle_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py --obstacle
+         ${SPHDEM_SCENE_OUT}/scene_probes_obstacle/np2)
+set_tests_properties(scene_probes_obstacle_check PROPERTIES FIXTURES_REQUIRED scene_probes_obstacle TIMEOUT 60)
+
 # Restart: the 2-rank run stopped after 74 of its 148 steps with a checkpoint and continued into the
 # same -out_dir keeps the rows up to the restart and gives the uninterrupted run's tables (CSV and
 # probes.h5) to 1e-9.
@@ -41,5 +50,5 @@ add_test(NAME effects_probes_off COMMAND ${chk_ev} --on SphFluidPairs --off SphP
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none -ts_max_steps 5 -log_view)
 add_test(NAME effects_probes_on COMMAND ${chk_ev} --on SphFluidPairs,SphProbes --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> -options_file ${SPHDEM_SCENES}/tiny_tank.opts -ts_max_steps 5 -log_view
-         -probes 0.01,0.01,0.01 -out_dir ${SPHDEM_SCENE_OUT}/effects_probes_on)
+         -probes 0.01,0.01,0.01 -gauges 0.01,0.01 -wall_probes 0.01,0.01,0 -wall_forces -out_dir ${SPHDEM_SCENE_OUT}/effects_probes_on)
 set_tests_properties(effects_probes_off effects_probes_on PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)
