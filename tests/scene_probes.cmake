@@ -2,7 +2,7 @@
 # wall forces of water at rest (tests/scenes/probe_tank.opts), sampled every step on 1, 2 and 3
 # ranks; check_probes.py compares the first with rho0 g (H - z), the depth and the weight, and the
 # three with one another (to 1e-9), and each CSV with its table in probes.h5. Bad probe options fail naming the option; the SphProbes event
-# runs only where a probe is asked for.
+# runs only where a probe is asked for. A unit test checks the sums against brute force.
 set(probe_dir ${SPHDEM_SCENE_OUT}/scene_probes)
 sphdem_scene_clean(probes)
 foreach(np 1 2 3)
@@ -34,6 +34,12 @@ set_tests_properties(scene_probes_restart_second PROPERTIES FIXTURES_REQUIRED "s
 set_tests_properties(scene_probes_restart_first scene_probes_restart_second PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 120)
 add_test(NAME scene_probes_restart_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py ${probe_dir}/np2 ${prs})
 set_tests_properties(scene_probes_restart_check PROPERTIES FIXTURES_REQUIRED "scene_probes;scene_probes_restart" TIMEOUT 60)
+
+# The sums themselves (tests/test_probes.c): random particles, every probe kind, against brute force
+# on 1, 2 and 3 ranks.
+foreach(np 1 2 3)
+  sphdem_c_test(probes_sums_np${np} test_probes.c ${np})
+endforeach()
 
 sphdem_scene_bad(probes_gauges_odd "-gauges expects 2 numbers per point .x,y in m., got 3 numbers" ${tiny} -gauges 0.01,0.01,0.02)
 sphdem_scene_bad(probes_count "-probes expects 3 numbers per point .x,y,z in m., got 4 numbers" ${tiny} -probes 0.01,0.01,0.01,0.02)
