@@ -36,8 +36,9 @@
 #include <sphdem/scene.h>
 #include <sphdem/io.h>
 
-#define SPH_PROBES_MAX     256 /* gauges, probes and wall probes, each */
-#define SPH_PROBES_WALL_NQ 14  /* sums per wall probe: the linear fit's moments */
+#define SPH_PROBES_MAX        256  /* gauges, probes and wall probes, each */
+#define SPH_PROBES_WALL_NQ    14   /* sums per wall probe: the linear fit's moments */
+#define SPH_PROBES_FLUSH_ROWS 4096 /* samples held at most before they go to probes.h5 */
 
 /* The tables, one CSV each and one dataset of probes.h5 each (doc/usage.md, "Probes"). */
 enum { SPH_PROBES_GAUGES, SPH_PROBES_POINTS, SPH_PROBES_WALL_POINTS, SPH_PROBES_WALL_FORCES, SPH_PROBES_NTABLE };
@@ -70,7 +71,8 @@ typedef struct {
   PetscReal        qf, qp, qv, *qF, *qM; /* quanta per unit: fill, pressure, velocity, force and moment per wall */
   int64_t         *buf, *rbuf;
   PetscInt         len;
-  int64_t          failed; /* rank 0: writing the last sample failed */
+  int64_t          failed;  /* rank 0: writing the last sample failed */
+  PetscInt         pending; /* samples since the last flush (every rank) */
   SphProbesTable   tab[SPH_PROBES_NTABLE];
   char             dir[PETSC_MAX_PATH_LEN];
   SphIO            io;
@@ -93,7 +95,7 @@ static inline PetscBool SphProbesActive(const SphProbes *p)
    evaluation (indexed as ps), bd's wetted masses. Collective. */
 PETSC_EXTERN PetscErrorCode SphProbesSample(SphProbes *, PetscReal t, PetscInt step, SphParticles *ps, const SphGrid *g, const SphFluid *fl, const SphBoundary *bd);
 /* Append the rows since the last flush to D/probes.h5 (rank 0; collective for the error): at each
-   particle output and at the end. */
+   particle output, at the end, and after SPH_PROBES_FLUSH_ROWS samples without one. */
 PETSC_EXTERN PetscErrorCode SphProbesFlush(SphProbes *);
 PETSC_EXTERN PetscErrorCode SphProbesDestroy(SphProbes *);
 #endif

@@ -1,5 +1,6 @@
 /* Probes (probes.h): gauges, pressure and velocity probes, wall probes and wall forces, sampled on
-   the owning ranks, reduced once per sample and written by rank 0 as CSV rows. */
+   the owning ranks, reduced once per sample and written by rank 0: CSV rows as they come, and the
+   same rows appended to probes.h5 at each flush. */
 #include <sphdem/probes.h>
 #include <sphdem/log.h>
 #include <sphdem/vec3.h>
@@ -598,6 +599,8 @@ PetscErrorCode SphProbesSample(SphProbes *p, PetscReal t, PetscInt step, SphPart
     p->failed = bad ? 1 : 0; /* every rank learns it from the next sample's reduction */
   }
   PetscCall(PetscLogEventEnd(SPH_Probes, 0, 0, 0, 0));
+  /* bounded memory between particle outputs: every rank counts the samples alike */
+  if (++p->pending >= SPH_PROBES_FLUSH_ROWS) PetscCall(SphProbesFlush(p));
   PetscFunctionReturn(0);
 }
 
@@ -680,6 +683,7 @@ PetscErrorCode SphProbesFlush(SphProbes *p)
   if (!p->active) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(SPH_Output, 0, 0, 0, 0));
   if (p->rank == 0) err = WriteH5(p);
+  p->pending = 0;
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, p->comm));
   PetscCall(PetscLogEventEnd(SPH_Output, 0, 0, 0, 0));
   PetscCheck(!err, p->comm, PETSC_ERR_FILE_WRITE, "Cannot write %s/probes.h5", p->dir);
