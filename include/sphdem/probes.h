@@ -25,9 +25,10 @@
                   M_w = sum (x_b - x_o) x m_b a_b about the point x_o
    Each rank sums over its own particles only (ghosts are another rank's), in integer quanta (as the
    XSPH sums, fluid.h), and ONE MPI_Allreduce of the packed buffer gives every rank the totals: the
-   sums do not depend on the order of the particles, so on the decomposition. The forces and
-   pressures are those of the step's last force evaluation (its midpoint, as the bodies' rows of
-   bodyio.h), the positions and densities those at its end. */
+   sums do not depend on the order of the particles, so on the decomposition. The forces are those of
+   the step's last force evaluation (its midpoint, as the bodies' rows of bodyio.h), the positions,
+   velocities and densities (so the pressures) those at its end; the density of a boundary particle
+   whose rule computes it is that of the last evaluation. */
 #include <stdint.h>
 #include <sphdem/particles.h>
 #include <sphdem/grid.h>
