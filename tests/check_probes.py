@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """The probes of a still tank (tests/scenes/probe_tank.opts): check_probes.py DIR1 [DIR2 ...]
 or, for the same tank with a 20 mm cube on its floor at its centre, check_probes.py --obstacle DIR
+or, for the first 60 steps of the dam break with obstacles (tests/scenes/dam_break_obstacle.opts) on
+several rank counts, check_probes.py --dam DIR1 DIR2 ...
 
 Reads gauges.csv, probes.csv, wall_probes.csv and wall_forces.csv of each run directory (the same
 scene on different rank counts) and checks, in every sample of the first:
@@ -17,7 +19,10 @@ row per step (no step twice, none missing: also across a restart), and that each
 holds its CSV tables (columns, units and values).
 With --obstacle: the walls and the cube together carry the water's weight within 2 %, the cube
 rho0 g (H - 20 mm) times its top face within 3 %, with no horizontal force and no moment about its
-centre (the moment point of that run)."""
+centre (the moment point of that run).
+With --dam: the gauge in the water column reads its height 0.12 m within dp, the one ahead of it
+the floor (dry), the obstacle ahead of the front feels nothing; the tables of the runs agree as
+above, with the water starting to fall and a repartition on the way."""
 import sys
 
 import h5py
@@ -133,9 +138,24 @@ def obstacle(d):
     check(side < 1e-6 * top and mom < 1e-6 * top * 0.02, f"cube: |Fx|, |Fy| <= {side:.1e} N, |M| about its centre <= {mom:.1e} N m")
 
 
+def dam(d):
+    hg, g = read(d, "gauges")
+    e = np.abs(col(hg, g, "gauge0_z [m]") - 0.12).max()
+    check(e < 0.01, f"dam: the column's gauge within {e * 1e3:.2f} mm of 0.12 m")
+    check(np.all(col(hg, g, "gauge1_z [m]") == 0), "dam: the gauge ahead of the column reads the floor (dry)")
+    hf, f = read(d, "wall_forces")
+    check(np.all(f[:, -6:] == 0) and hf[-6] == "obstacle1_Fx [N]", "dam: no force on the obstacle ahead of the front")
+    check(np.all(col(hf, f, "obstacle0_Fz [N]") < 0), "dam: the water presses the obstacle in the column down")
+
+
 def main():
     args = sys.argv[1:]
-    if args[:1] == ["--obstacle"] and len(args) == 2:
+    if args[:1] == ["--dam"] and len(args) >= 3:
+        dam(args[1])
+        for d in args[1:]:
+            tables(d)
+        ranks(args[1:])
+    elif args[:1] == ["--obstacle"] and len(args) == 2:
         obstacle(args[1])
         tables(args[1])
     elif args and not args[0].startswith("-"):

@@ -21,6 +21,17 @@ add_test(NAME scene_probes_obstacle_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRE
          ${SPHDEM_SCENE_OUT}/scene_probes_obstacle/np2)
 set_tests_properties(scene_probes_obstacle_check PROPERTIES FIXTURES_REQUIRED scene_probes_obstacle TIMEOUT 60)
 
+# Water in motion: the first 60 steps of the rank-agreement dam break (tests/scene.cmake) with every
+# probe kind on 1, 2 and 3 ranks (a repartition and a migration on the way); the tables agree to 1e-9.
+set(pdam ${SPHDEM_SCENE_OUT}/scene_probes_dam)
+sphdem_scene_clean(probes_dam)
+foreach(np 1 2 3)
+  sphdem_scene_run(probes_dam np${np} ${np} 120 -options_file ${SPHDEM_SCENES}/dam_break_obstacle.opts -gauges 0.05,0.05,0.25,0.05
+                   -probes 0.09,0.05,0.02,0.05,0.05,0.06 -wall_probes 0,0.05,0.05,0.18,0.05,0.03 -wall_forces)
+endforeach()
+add_test(NAME scene_probes_dam_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.py --dam ${pdam}/np1 ${pdam}/np2 ${pdam}/np3)
+set_tests_properties(scene_probes_dam_check PROPERTIES FIXTURES_REQUIRED scene_probes_dam TIMEOUT 60)
+
 # Restart: the 2-rank run stopped after 74 of its 148 steps with a checkpoint and continued into the
 # same -out_dir keeps the rows up to the restart and gives the uninterrupted run's tables (CSV and
 # probes.h5) to 1e-9.
