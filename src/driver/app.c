@@ -172,7 +172,8 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
   PetscFunctionReturn(0);
 }
 
-/* The controller's callbacks: the stepper's physics, the particle output's cadence, the checkpoint. */
+/* The controller's callbacks: the stepper's physics, the probes after each step, the particle
+   output's cadence (with the probes' flush), the checkpoint. */
 static PetscErrorCode TSBegin(void *ctx, SphTS *ts, PetscReal *dt)
 {
   return SphStepperBegin(&((SphSim *)ctx)->stepper, ts, dt);
