@@ -84,6 +84,11 @@ static PetscErrorCode RejectUnusableOptions(SphSim *sim)
       {"-wall_kn", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
       {"-wall_restitution", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
       {"-wall_friction", (PetscBool)(bodies && walls), "bodies and a tank or obstacles"},
+      {"-gauges", water, "water (-fluid_boxes)"},
+      {"-probes", water, "water (-fluid_boxes)"},
+      {"-wall_probes", (PetscBool)(water && walls), "water and a tank or obstacles"},
+      {"-wall_forces", (PetscBool)(water && walls), "water and a tank or obstacles"},
+      {"-probe_interval", SphProbesActive(&sim->probes), "-gauges, -probes, -wall_probes or -wall_forces"},
   };
 
   PetscFunctionBeginUser;
@@ -167,7 +172,8 @@ static PetscErrorCode ViewEffects(SphSim *sim, PetscViewer v)
   PetscFunctionReturn(0);
 }
 
-/* The controller's callbacks: the stepper's physics, the particle output's cadence, the checkpoint. */
+/* The controller's callbacks: the stepper's physics, the probes after each step, the particle
+   output's cadence (with the probes' flush), the checkpoint. */
 static PetscErrorCode TSBegin(void *ctx, SphTS *ts, PetscReal *dt)
 {
   return SphStepperBegin(&((SphSim *)ctx)->stepper, ts, dt);
@@ -178,7 +184,17 @@ static PetscErrorCode TSAdvance(void *ctx, SphTS *ts, PetscReal dt)
 }
 static PetscErrorCode TSPostStep(void *ctx, SphTS *ts)
 {
-  return SphStepperPostStep(&((SphSim *)ctx)->stepper, ts);
+  SphSim   *sim = (SphSim *)ctx;
+  PetscBool bad;
+
+  PetscFunctionBeginUser;
+  PetscCall(SphStepperPostStep(&sim->stepper, ts));
+  /* the probes, where asked for, sample a step that passed the guard (every rank knows alike) */
+  if (SphProbesActive(&sim->probes)) {
+    PetscCall(SphStepperFailed(&sim->stepper, &bad));
+    if (!bad) PetscCall(SphProbesSample(&sim->probes, ts->t, ts->step, &sim->ps, &sim->grid, &sim->fluid, &sim->boundary));
+  }
+  PetscFunctionReturn(0);
 }
 static PetscErrorCode TSMonitor(void *ctx, SphTS *ts)
 {
@@ -194,7 +210,10 @@ static PetscErrorCode TSOutputDue(void *ctx, SphTS *ts, PetscBool *due)
 }
 static PetscErrorCode TSOutput(void *ctx, SphTS *ts)
 {
-  return SphStepperWriteOutput(&((SphSim *)ctx)->stepper, ts);
+  PetscFunctionBeginUser;
+  PetscCall(SphStepperWriteOutput(&((SphSim *)ctx)->stepper, ts));
+  PetscCall(SphProbesFlush(&((SphSim *)ctx)->probes));
+  PetscFunctionReturn(0);
 }
 static PetscErrorCode TSCheckpoint(void *ctx, SphTS *ts)
 {
@@ -340,6 +359,7 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphCouplingSetFromOptions(&sim->coupling, sim->comm));
   PetscCall(SphBoundarySetFromOptions(&sim->boundary, &sim->scheme, sim->comm));
   PetscCall(SphCheckpointSetFromOptions(&sim->ckpt, sim->comm));
+  PetscCall(SphProbesSetFromOptions(&sim->probes, sim->comm));
   if (sim->help) {
     PetscCall(PetscLogEventEnd(SPH_Setup, 0, 0, 0, 0));
     PetscFunctionReturn(0);
@@ -417,6 +437,8 @@ PetscErrorCode SphSimSetUp(SphSim *sim)
   PetscCall(SphStepperView(&sim->stepper, v));
   PetscCall(SphIOView(sim->io, v));
   PetscCall(SphIOSetUp(sim->io, &sim->fluid, &sim->boundary));
+  PetscCall(SphProbesSetUp(&sim->probes, &sim->scene, &sim->fluid, &sim->boundary, sim->io, sim->ckpt.restarting ? sim->ts.t : -1));
+  PetscCall(SphProbesView(&sim->probes, v));
   {
     PetscBool none;
     PetscCall(SphIOIsOff(sim->io, &none));
@@ -440,6 +462,7 @@ PetscErrorCode SphSimRun(SphSim *sim)
   if (sim->help) PetscFunctionReturn(0);
   PetscCall(SphTSSolve(&sim->ts, sim->comm));
   PetscCall(SphBodyIOFlush(&sim->bodyio));
+  PetscCall(SphProbesFlush(&sim->probes));
   PetscCall(SphStepperGetTotals(&sim->stepper, &steps, &pairs));
   PetscCall(SphPeakRSS(&rss));
   rssd   = rss - sim->rss0;
@@ -484,6 +507,7 @@ PetscErrorCode SphSimDestroy(SphSim *sim)
   PetscCall(SphBodiesDestroy(&sim->bodies));
   PetscCall(SphBoundaryDestroy(&sim->boundary));
   PetscCall(SphCheckpointDestroy(&sim->ckpt));
+  PetscCall(SphProbesDestroy(&sim->probes));
   PetscFunctionReturn(0);
 }
 
