@@ -110,55 +110,23 @@ static PetscErrorCode LatticeDestroy(Lattice *L)
   PetscFunctionReturn(0);
 }
 
-/* The loops, once per real type T: gather (full lists) and symmetric (half lists). The kernel:
-   Wendland C2, W = a (1 - q/2)^4 (2q + 1), F = (1/r) dW/dr = -5 a q (1 - q/2)^3 / (r h), q = r/h. */
-#define PAIR_LOOPS(T, SUFFIX, SQRT)                                                                                                             \
-  static void Gather_##SUFFIX(const Lattice *L, const T *x, const T *v, const T *rho, const T *P, T *acc, T *drho, T *xs)                       \
+/* The loops, once per real type T: gather (full lists, SYM 0) and symmetric (half lists, SYM 1:
+   each pair's terms also go to j). The kernel: Wendland C2, W = a (1 - q/2)^4 (2q + 1),
+   F = (1/r) dW/dr = -5 a (1 - q/2)^3 / h^2, q = r/h. */
+#define PAIR_LOOP(T, NAME, SQRT, OFF, NBR, SYM)                                                                                                 \
+  static void NAME(const Lattice *L, const T *x, const T *v, const T *rho, const T *P, T *acc, T *drho, T *xs)                                  \
   {                                                                                                                                             \
     const T ih = (T)(1.0 / L->h), aW = (T)(21.0 / (16.0 * PETSC_PI * L->h * L->h * L->h)), s2 = (T)(L->support * L->support);                   \
     const T m = (T)L->m, ac = (T)L->alphac0, nu4 = (T)L->nu4, eta2 = (T)L->eta2, h = (T)L->h;                                                   \
-    for (PetscInt i = 0; i < L->n; i++) {                                                                                                       \
-      const T xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ui = v[3 * i], vi = v[3 * i + 1], wi = v[3 * i + 2], ri = rho[i], Pi = P[i]; \
-      T       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;                                                                           \
-      for (PetscInt k = L->off[i]; k < L->off[i + 1]; k++) {                                                                                    \
-        const PetscInt j  = L->nbr[k];                                                                                                          \
-        const T        dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2], r2 = dx * dx + dy * dy + dz * dz;                    \
-        if (r2 >= s2) continue;                                                                                                                 \
-        const T r = SQRT(r2), q = r * ih, t = 1 - (T)0.5 * q, t3 = t * t * t;                                                                   \
-        const T W = aW * t3 * t * (2 * q + 1), F = -5 * aW * t3 * ih * ih;                                                                      \
-        const T du = ui - v[3 * j], dv = vi - v[3 * j + 1], dw = wi - v[3 * j + 2], vdr = du * dx + dv * dy + dw * dz;                          \
-        const T irs = 1 / (ri + rho[j]), mu = h * vdr / (r2 + eta2);                                                                            \
-        T       pij = Pi + P[j];                                                                                                                \
-        if (vdr < 0) pij -= ac * mu * 2 * irs;                                                                                                  \
-        const T l = nu4 * F * irs, c = m * W * 2 * irs;                                                                                         \
-        dr += m * vdr * F;                                                                                                                      \
-        ax += m * (l * du - pij * F * dx);                                                                                                      \
-        ay += m * (l * dv - pij * F * dy);                                                                                                      \
-        az += m * (l * dw - pij * F * dz);                                                                                                      \
-        sx -= c * du;                                                                                                                           \
-        sy -= c * dv;                                                                                                                           \
-        sz -= c * dw;                                                                                                                           \
-      }                                                                                                                                         \
-      acc[3 * i]     = ax;                                                                                                                      \
-      acc[3 * i + 1] = ay;                                                                                                                      \
-      acc[3 * i + 2] = az;                                                                                                                      \
-      drho[i]        = dr;                                                                                                                      \
-      xs[3 * i]      = sx;                                                                                                                      \
-      xs[3 * i + 1]  = sy;                                                                                                                      \
-      xs[3 * i + 2]  = sz;                                                                                                                      \
+    if (SYM) {                                                                                                                                  \
+      for (PetscInt i = 0; i < 3 * L->n; i++) acc[i] = xs[i] = 0;                                                                               \
+      for (PetscInt i = 0; i < L->n; i++) drho[i] = 0;                                                                                          \
     }                                                                                                                                           \
-  }                                                                                                                                             \
-  static void Symmetric_##SUFFIX(const Lattice *L, const T *x, const T *v, const T *rho, const T *P, T *acc, T *drho, T *xs)                    \
-  {                                                                                                                                             \
-    const T ih = (T)(1.0 / L->h), aW = (T)(21.0 / (16.0 * PETSC_PI * L->h * L->h * L->h)), s2 = (T)(L->support * L->support);                   \
-    const T m = (T)L->m, ac = (T)L->alphac0, nu4 = (T)L->nu4, eta2 = (T)L->eta2, h = (T)L->h;                                                   \
-    for (PetscInt i = 0; i < 3 * L->n; i++) acc[i] = xs[i] = 0;                                                                                 \
-    for (PetscInt i = 0; i < L->n; i++) drho[i] = 0;                                                                                            \
     for (PetscInt i = 0; i < L->n; i++) {                                                                                                       \
       const T xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ui = v[3 * i], vi = v[3 * i + 1], wi = v[3 * i + 2], ri = rho[i], Pi = P[i]; \
       T       ax = 0, ay = 0, az = 0, dr = 0, sx = 0, sy = 0, sz = 0;                                                                           \
-      for (PetscInt k = L->hoff[i]; k < L->hoff[i + 1]; k++) {                                                                                  \
-        const PetscInt j  = L->hnbr[k];                                                                                                         \
+      for (PetscInt k = L->OFF[i]; k < L->OFF[i + 1]; k++) {                                                                                    \
+        const PetscInt j  = L->NBR[k];                                                                                                          \
         const T        dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2], r2 = dx * dx + dy * dy + dz * dz;                    \
         if (r2 >= s2) continue;                                                                                                                 \
         const T r = SQRT(r2), q = r * ih, t = 1 - (T)0.5 * q, t3 = t * t * t;                                                                   \
@@ -170,29 +138,34 @@ static PetscErrorCode LatticeDestroy(Lattice *L)
         const T l = nu4 * F * irs, c = m * W * 2 * irs, d = m * vdr * F;                                                                        \
         const T fx = m * (l * du - pij * F * dx), fy = m * (l * dv - pij * F * dy), fz = m * (l * dw - pij * F * dz);                           \
         dr += d;                                                                                                                                \
-        drho[j] += d;                                                                                                                           \
         ax += fx;                                                                                                                               \
         ay += fy;                                                                                                                               \
         az += fz;                                                                                                                               \
-        acc[3 * j] -= fx;                                                                                                                       \
-        acc[3 * j + 1] -= fy;                                                                                                                   \
-        acc[3 * j + 2] -= fz;                                                                                                                   \
         sx -= c * du;                                                                                                                           \
         sy -= c * dv;                                                                                                                           \
         sz -= c * dw;                                                                                                                           \
-        xs[3 * j] += c * du;                                                                                                                    \
-        xs[3 * j + 1] += c * dv;                                                                                                                \
-        xs[3 * j + 2] += c * dw;                                                                                                                \
+        if (SYM) {                                                                                                                              \
+          drho[j] += d;                                                                                                                         \
+          acc[3 * j] -= fx;                                                                                                                     \
+          acc[3 * j + 1] -= fy;                                                                                                                 \
+          acc[3 * j + 2] -= fz;                                                                                                                 \
+          xs[3 * j] += c * du;                                                                                                                  \
+          xs[3 * j + 1] += c * dv;                                                                                                              \
+          xs[3 * j + 2] += c * dw;                                                                                                              \
+        }                                                                                                                                       \
       }                                                                                                                                         \
-      acc[3 * i] += ax;                                                                                                                         \
-      acc[3 * i + 1] += ay;                                                                                                                     \
-      acc[3 * i + 2] += az;                                                                                                                     \
-      drho[i] += dr;                                                                                                                            \
-      xs[3 * i] += sx;                                                                                                                          \
-      xs[3 * i + 1] += sy;                                                                                                                      \
-      xs[3 * i + 2] += sz;                                                                                                                      \
+      acc[3 * i]     = (SYM ? acc[3 * i] : 0) + ax;                                                                                             \
+      acc[3 * i + 1] = (SYM ? acc[3 * i + 1] : 0) + ay;                                                                                         \
+      acc[3 * i + 2] = (SYM ? acc[3 * i + 2] : 0) + az;                                                                                         \
+      drho[i]        = (SYM ? drho[i] : 0) + dr;                                                                                                \
+      xs[3 * i]      = (SYM ? xs[3 * i] : 0) + sx;                                                                                              \
+      xs[3 * i + 1]  = (SYM ? xs[3 * i + 1] : 0) + sy;                                                                                          \
+      xs[3 * i + 2]  = (SYM ? xs[3 * i + 2] : 0) + sz;                                                                                          \
     }                                                                                                                                           \
   }
+#define PAIR_LOOPS(T, SUFFIX, SQRT)                \
+  PAIR_LOOP(T, Gather_##SUFFIX, SQRT, off, nbr, 0) \
+  PAIR_LOOP(T, Symmetric_##SUFFIX, SQRT, hoff, hnbr, 1)
 PAIR_LOOPS(double, d, sqrt)
 PAIR_LOOPS(float, f, sqrtf)
 
