@@ -65,7 +65,7 @@ set_tests_properties(scene_boundary_velocity_check PROPERTIES FIXTURES_REQUIRED 
 # dp) on 2 ranks: the walls on the tank's faces, the obstacle inside its box, the water's columns
 # centred (check_geometry.py), and the log's report of what the lattice cannot match.
 sphdem_scene_clean(geometry_odd)
-sphdem_scene_run(geometry_odd run 2 60 EXPECT "built: walls on the tank's faces, 0.5109 m high.*the water's 25 x 15 columns of dp leave 0.00875 m and 0.00525 m.*built: obstacle 0 as given, its particles 0.04 x 0.04 x 0.0433333 m apart"
+sphdem_scene_run(geometry_odd run 2 60 EXPECT "built: walls on the tank's faces, 0.5109 m high.*the water's 25 x 15 columns of dp leave 8.75 mm and 5.25 mm.*built: obstacle 0 as given, its particles 0.04 x 0.04 x 0.0433333 m apart"
                  -options_file ${SPHDEM_SCENES}/geometry_odd.opts)
 add_test(NAME scene_geometry_odd_check COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_geometry.py
          ${SPHDEM_SCENE_OUT}/scene_geometry_odd/run --dp 0.0393 --tank 0,0,0,1.0,0.6,0.5 --layers 4 --obstacle 0.6,0.2,0,0.72,0.4,0.13)

@@ -460,8 +460,8 @@ PetscErrorCode SphSceneView(SphScene *sc, PetscViewer v)
     /* what the lattice cannot match exactly: the water's gap to the side walls, the walls' top */
     const PetscReal gx = 0.5 * (sc->tank_size[0] - sc->ncol[0] * sc->dp), gy = 0.5 * (sc->tank_size[1] - sc->ncol[1] * sc->dp), hz = sc->ncol[2] * sc->dp;
     if (gx > 1e-6 * sc->dp || gy > 1e-6 * sc->dp || sc->tank_size[2] - hz > 1e-6 * sc->dp)
-      PetscCall(PetscViewerASCIIPrintf(v, "  built: walls on the tank's faces, %g m high; the water's %" PetscInt_FMT " x %" PetscInt_FMT " columns of dp leave %g m and %g m beside the x and y walls (%.2f and %.2f dp)\n", (double)hz, sc->ncol[0],
-                                       sc->ncol[1], (double)gx, (double)gy, (double)(gx / sc->dp), (double)(gy / sc->dp)));
+      PetscCall(PetscViewerASCIIPrintf(v, "  built: walls on the tank's faces, %g m high; the water's %" PetscInt_FMT " x %" PetscInt_FMT " columns of dp leave %.2f mm and %.2f mm beside the x and y walls (%.2f and %.2f dp)\n", (double)hz,
+                                       sc->ncol[0], sc->ncol[1], (double)(1e3 * gx), (double)(1e3 * gy), (double)(gx / sc->dp), (double)(gy / sc->dp)));
   }
   for (PetscInt b = 0; b < sc->nobstacle; b++) {
     PetscInt  m[3];
