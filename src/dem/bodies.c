@@ -3,6 +3,7 @@
 #include <sphdem/bodysurface.h>
 #include <sphdem/bodyshape.h>
 #include <sphdem/log.h>
+#include <sphdem/options.h>
 
 #define SPH_MAX_BODIES 100000
 
@@ -17,12 +18,12 @@ PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
   bs->spacing     = -1;
   bs->mass_factor = -1; /* calibrated at set-up */
   PetscOptionsBegin(comm, NULL, "Rigid bodies", NULL);
-  PetscCall(PetscOptionsInt("-body_count", "Number of rigid bodies, configured by -body0_*, -body1_*, ... [-]", "SphBodiesSetFromOptions", bs->n, &bs->n, NULL));
-  PetscCall(PetscOptionsReal("-body_out_interval", "Simulated time between rows of bodies.csv [s] (0: every step)", "SphBodiesSetFromOptions", bs->out_interval, &bs->out_interval, NULL));
-  PetscCall(PetscOptionsReal("-body_particle_spacing", "Spacing of the surface particles of the bodies [m] (default dp/2, as in the paper)", "SphBodiesSetFromOptions", bs->spacing, &bs->spacing, &set));
+  PetscCall(SphOptionsInt("-body_count", "Number of rigid bodies, configured by -body0_*, -body1_*, ... [-]", "SphBodiesSetFromOptions", bs->n, &bs->n, NULL));
+  PetscCall(SphOptionsReal("-body_out_interval", "Simulated time between rows of bodies.csv [s] (0: every step)", "SphBodiesSetFromOptions", bs->out_interval, &bs->out_interval, NULL));
+  PetscCall(SphOptionsReal("-body_particle_spacing", "Spacing of the surface particles of the bodies [m] (default dp/2, as in the paper)", "SphBodiesSetFromOptions", bs->spacing, &bs->spacing, &set));
   PetscCall(PetscOptionsEnum("-body_fluid_boundary", "What the water sees of a body: layers (boundary layers at dp inside the surface, as the tank walls) or shell (the surface particles, the paper's single layer)", "SphBodiesSetFromOptions",
                              SphBodyFluidBoundaries, (PetscEnum)bs->fluid_boundary, (PetscEnum *)&bs->fluid_boundary, NULL));
-  PetscCall(PetscOptionsReal("-body_particle_mass", "With -body_fluid_boundary shell: mass of a surface particle over rho0 dp^3 [-] (default: calibrated so that a flat face feels the water's pressure)", "SphBodiesSetFromOptions", bs->mass_factor,
+  PetscCall(SphOptionsReal("-body_particle_mass", "With -body_fluid_boundary shell: mass of a surface particle over rho0 dp^3 [-] (default: calibrated so that a flat face feels the water's pressure)", "SphBodiesSetFromOptions", bs->mass_factor,
                              &bs->mass_factor, NULL));
   PetscOptionsEnd();
   PetscCheck(bs->mass_factor == -1 || (bs->mass_factor > 0 && bs->mass_factor <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_particle_mass must be in (0, 10], got %g", (double)bs->mass_factor);

@@ -1,4 +1,5 @@
 #include <sphdem/bodyshape.h>
+#include <sphdem/options.h>
 
 static const char *const DofNames[6] = {"x", "y", "z", "rx", "ry", "rz"};
 
@@ -362,25 +363,25 @@ PetscErrorCode SphBodySetFromOptions(SphBody *b, MPI_Comm comm, const char prefi
   PetscCheck(shape < nshape, comm, PETSC_ERR_PLIB, "The default body shape sphere is not registered");
   PetscOptionsBegin(comm, prefix, "Rigid body options", NULL);
   PetscCall(PetscOptionsEList("-shape", "Body shape", "SphBodySetFromOptions", shapes, nshape, shapes[shape], &shape, NULL));
-  PetscCall(PetscOptionsReal("-density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
-  PetscCall(PetscOptionsReal("-mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
+  PetscCall(SphOptionsReal("-density", "Body density [kg/m^3]", "SphBodySetFromOptions", density, &density, &set_rho));
+  PetscCall(SphOptionsReal("-mass", "Body mass [kg] (instead of the density)", "SphBodySetFromOptions", mass, &mass, &set_m));
   n = 3;
-  PetscCall(PetscOptionsRealArray("-position", "Centre of mass [m] (default: the shape's own centre; for a mesh, where the file puts it)", "SphBodySetFromOptions", x, &n, &set_x));
+  PetscCall(SphOptionsRealArray("-position", "Centre of mass [m] (default: the shape's own centre; for a mesh, where the file puts it)", "SphBodySetFromOptions", x, &n, &set_x));
   PetscCheck(!set_x || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sposition takes 3 values, got %" PetscInt_FMT, pre, n);
   n = 4;
-  PetscCall(PetscOptionsRealArray("-quaternion", "Orientation quaternion w,x,y,z, body to world (normalised)", "SphBodySetFromOptions", q, &n, &set));
+  PetscCall(SphOptionsRealArray("-quaternion", "Orientation quaternion w,x,y,z, body to world (normalised)", "SphBodySetFromOptions", q, &n, &set));
   PetscCheck(!set || n == 4, comm, PETSC_ERR_ARG_SIZ, "-%squaternion takes 4 values, got %" PetscInt_FMT, pre, n);
   n = 3;
-  PetscCall(PetscOptionsRealArray("-velocity", "Initial velocity of the centre of mass [m/s]", "SphBodySetFromOptions", v, &n, &set));
+  PetscCall(SphOptionsRealArray("-velocity", "Initial velocity of the centre of mass [m/s]", "SphBodySetFromOptions", v, &n, &set));
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%svelocity takes 3 values, got %" PetscInt_FMT, pre, n);
   n = 3;
-  PetscCall(PetscOptionsRealArray("-angular_velocity", "Initial angular velocity, world frame [rad/s]", "SphBodySetFromOptions", w, &n, &set));
+  PetscCall(SphOptionsRealArray("-angular_velocity", "Initial angular velocity, world frame [rad/s]", "SphBodySetFromOptions", w, &n, &set));
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%sangular_velocity takes 3 values, got %" PetscInt_FMT, pre, n);
   PetscCall(PetscOptionsStringArray("-fixed", "Fixed degrees of freedom, keeping their initial velocity: any of x,y,z,rx,ry,rz (world axes)", "SphBodySetFromOptions", dofs, &ndof, &set));
   if (!set) ndof = 0;
-  PetscCall(PetscOptionsReal("-kn", "Contact normal stiffness kn (eq. 12) [N/m]", "SphBodySetFromOptions", kn, &kn, NULL));
-  PetscCall(PetscOptionsReal("-restitution", "Contact restitution coefficient e (eq. 13), in (0, 1]", "SphBodySetFromOptions", e, &e, NULL));
-  PetscCall(PetscOptionsReal("-friction", "Contact friction coefficient mu (eq. 14), >= 0; 0: no tangential force", "SphBodySetFromOptions", mu, &mu, NULL));
+  PetscCall(SphOptionsReal("-kn", "Contact normal stiffness kn (eq. 12) [N/m]", "SphBodySetFromOptions", kn, &kn, NULL));
+  PetscCall(SphOptionsReal("-restitution", "Contact restitution coefficient e (eq. 13), in (0, 1]", "SphBodySetFromOptions", e, &e, NULL));
+  PetscCall(SphOptionsReal("-friction", "Contact friction coefficient mu (eq. 14), >= 0; 0: no tangential force", "SphBodySetFromOptions", mu, &mu, NULL));
   PetscOptionsEnd();
   PetscCall(SphBodyShapeFind(shapes[shape], &ops));
   /* a geometry option of another shape that the chosen one does not read is an error, not silently

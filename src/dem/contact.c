@@ -2,6 +2,7 @@
 #include <sphdem/vec3.h>
 #include <sphdem/log.h>
 #include <stdlib.h>
+#include <sphdem/options.h>
 
 const char *const SphContactDampings[] = {"restitution", "eq13", "SphContactDamping", "SPH_CONTACT_DAMPING_", NULL};
 
@@ -291,9 +292,9 @@ PetscErrorCode SphContactSetFromOptions(SphContact *c, MPI_Comm comm)
   PetscOptionsBegin(comm, NULL, "Contact (DEM) options", NULL);
   PetscCall(
       PetscOptionsEnum("-contact_damping", "Normal damping: restitution (the clipped law rebounds at e) or eq13 (the paper's eq. 13 as printed)", "SphContactSetFromOptions", SphContactDampings, (PetscEnum)c->damping, (PetscEnum *)&c->damping, NULL));
-  PetscCall(PetscOptionsReal("-wall_kn", "Body-wall normal stiffness kn [N/m] (default: each body's own)", "SphContactSetFromOptions", c->wall_kn, &c->wall_kn, &set_kn));
-  PetscCall(PetscOptionsReal("-wall_restitution", "Body-wall restitution coefficient, in (0, 1] (default: each body's own)", "SphContactSetFromOptions", c->wall_e, &c->wall_e, &set_e));
-  PetscCall(PetscOptionsReal("-wall_friction", "Body-wall friction coefficient, >= 0 (default: each body's own)", "SphContactSetFromOptions", c->wall_mu, &c->wall_mu, &set_mu));
+  PetscCall(SphOptionsReal("-wall_kn", "Body-wall normal stiffness kn [N/m] (default: each body's own)", "SphContactSetFromOptions", c->wall_kn, &c->wall_kn, &set_kn));
+  PetscCall(SphOptionsReal("-wall_restitution", "Body-wall restitution coefficient, in (0, 1] (default: each body's own)", "SphContactSetFromOptions", c->wall_e, &c->wall_e, &set_e));
+  PetscCall(SphOptionsReal("-wall_friction", "Body-wall friction coefficient, >= 0 (default: each body's own)", "SphContactSetFromOptions", c->wall_mu, &c->wall_mu, &set_mu));
   PetscOptionsEnd();
   PetscCheck(!set_kn || (c->wall_kn > 0 && PetscIsNormalReal(c->wall_kn)), comm, PETSC_ERR_ARG_OUTOFRANGE, "-wall_kn must be positive [N/m], got %g", (double)c->wall_kn);
   PetscCheck(!set_e || (c->wall_e > 0 && c->wall_e <= 1), comm, PETSC_ERR_ARG_OUTOFRANGE, "-wall_restitution must be in (0, 1], got %g", (double)c->wall_e);

@@ -2,6 +2,7 @@
    the guard and the monitor line. */
 #include <sphdem/stepper.h>
 #include <sphdem/log.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
 {
@@ -11,9 +12,9 @@ PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
   st->guard_density = 0.3;
   st->guard_speed   = 1.0;
   PetscOptionsBegin(comm, NULL, "Time stepping options", NULL);
-  PetscCall(PetscOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphStepperSetFromOptions", st->contact_steps, &st->contact_steps, NULL));
-  PetscCall(PetscOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphStepperSetFromOptions", st->guard_density, &st->guard_density, NULL));
-  PetscCall(PetscOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-] (also the range of the fixed-point XSPH correction, doc/equations.md)", "SphStepperSetFromOptions", st->guard_speed,
+  PetscCall(SphOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphStepperSetFromOptions", st->contact_steps, &st->contact_steps, NULL));
+  PetscCall(SphOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphStepperSetFromOptions", st->guard_density, &st->guard_density, NULL));
+  PetscCall(SphOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-] (also the range of the fixed-point XSPH correction, doc/equations.md)", "SphStepperSetFromOptions", st->guard_speed,
                              &st->guard_speed, NULL));
   PetscOptionsEnd();
   PetscCheck(st->contact_steps >= 4, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_contact_steps must be >= 4 (a contact needs several steps to be resolved), got %g", (double)st->contact_steps);

@@ -3,6 +3,7 @@
 #include <sphdem/ts.h>
 #include <sphdem/stopsignal.h>
 #include <petscviewer.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
 {
@@ -13,13 +14,13 @@ PetscErrorCode SphTSSetFromOptions(SphTS *ts, MPI_Comm comm)
   ts->cfl       = 0.2;
   ts->monitor   = 100;
   PetscOptionsBegin(comm, NULL, "Time stepping options", NULL);
-  PetscCall(PetscOptionsReal("-ts_max_time", "Simulated time to reach [s]", "SphTSSetFromOptions", ts->max_time, &ts->max_time, NULL));
-  PetscCall(PetscOptionsInt("-ts_max_steps", "Largest number of steps [-]", "SphTSSetFromOptions", ts->max_steps, &ts->max_steps, NULL));
-  PetscCall(PetscOptionsReal("-ts_dt", "Fixed time step [s] (default: adaptive, from -ts_cfl)", "SphTSSetFromOptions", ts->dt_fixed, &ts->dt_fixed, NULL));
-  PetscCall(PetscOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
-  PetscCall(PetscOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
-  PetscCall(PetscOptionsReal("-ts_checkpoint_interval", "Write D/checkpoint.h5 every this much simulated time, and at the end [s] (0: never)", "SphTSSetFromOptions", ts->ckpt_interval, &ts->ckpt_interval, NULL));
-  PetscCall(PetscOptionsReal("-ts_max_walltime", "Stop cleanly with a checkpoint after this much wall time in the time loop [s] (0: no limit)", "SphTSSetFromOptions", ts->max_walltime, &ts->max_walltime, NULL));
+  PetscCall(SphOptionsReal("-ts_max_time", "Simulated time to reach [s]", "SphTSSetFromOptions", ts->max_time, &ts->max_time, NULL));
+  PetscCall(SphOptionsInt("-ts_max_steps", "Largest number of steps [-]", "SphTSSetFromOptions", ts->max_steps, &ts->max_steps, NULL));
+  PetscCall(SphOptionsReal("-ts_dt", "Fixed time step [s] (default: adaptive, from -ts_cfl)", "SphTSSetFromOptions", ts->dt_fixed, &ts->dt_fixed, NULL));
+  PetscCall(SphOptionsReal("-ts_cfl", "CFL number of the adaptive step: dt = cfl min(sqrt(h/|a|), h/(c0 + max mu), h^2/(8 nu)) [-]", "SphTSSetFromOptions", ts->cfl, &ts->cfl, NULL));
+  PetscCall(SphOptionsInt("-ts_monitor_interval", "Steps between monitor lines and diagnostics rows (0: none) [-]", "SphTSSetFromOptions", ts->monitor, &ts->monitor, NULL));
+  PetscCall(SphOptionsReal("-ts_checkpoint_interval", "Write D/checkpoint.h5 every this much simulated time, and at the end [s] (0: never)", "SphTSSetFromOptions", ts->ckpt_interval, &ts->ckpt_interval, NULL));
+  PetscCall(SphOptionsReal("-ts_max_walltime", "Stop cleanly with a checkpoint after this much wall time in the time loop [s] (0: no limit)", "SphTSSetFromOptions", ts->max_walltime, &ts->max_walltime, NULL));
   PetscOptionsEnd();
   PetscCheck(ts->max_time > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_time must be positive [s], got %g", (double)ts->max_time);
   PetscCheck(ts->max_steps >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_max_steps must be >= 0, got %" PetscInt_FMT, ts->max_steps);

@@ -92,7 +92,7 @@ PetscErrorCode SphIOSetFromOptions(SphIO io)
   PetscFunctionBeginUser;
   PetscOptionsBegin(io->comm, NULL, "Output options", NULL);
   PetscCall(PetscOptionsString("-out_dir", "Output directory, created if missing (default output)", "SphIOSetFromOptions", io->dir, io->dir, sizeof(io->dir), NULL));
-  PetscCall(PetscOptionsReal("-out_interval", "Simulated time between particle outputs [s] (default 0.01; 0: the first and the last state only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
+  PetscCall(SphOptionsReal("-out_interval", "Simulated time between particle outputs [s] (default 0.01; 0: the first and the last state only)", "SphIOSetFromOptions", io->interval, &io->interval, NULL));
   PetscCall(SphOptionsCheckBool(io->comm, "-out_none"));
   PetscCall(PetscOptionsBool("-out_none", "Write no output at all: no directory, HDF5, XDMF or CSV (default false)", "SphIOSetFromOptions", io->none, &io->none, NULL));
   {
@@ -101,7 +101,7 @@ PetscErrorCode SphIOSetFromOptions(SphIO io)
     PetscCall(PetscOptionsEList("-out_precision", "Reals of the particle files and walls.h5: single (float32) or double (float64); checkpoints are always double (default single)", "SphIOSetFromOptions", precisions, 2, precisions[p], &p, NULL));
     io->prec = p ? 8 : 4;
   }
-  PetscCall(PetscOptionsInt("-out_compress", "Deflate level (with shuffle) of the particle files' and walls.h5's datasets, 0-9 (default 0: none)", "SphIOSetFromOptions", io->compress, &io->compress, NULL));
+  PetscCall(SphOptionsInt("-out_compress", "Deflate level (with shuffle) of the particle files' and walls.h5's datasets, 0-9 (default 0: none)", "SphIOSetFromOptions", io->compress, &io->compress, NULL));
   PetscOptionsEnd();
   PetscCheck(io->interval >= 0, io->comm, PETSC_ERR_ARG_OUTOFRANGE, "-out_interval must be >= 0 (got %g)", (double)io->interval);
   PetscCheck(io->dir[0], io->comm, PETSC_ERR_ARG_WRONG, "-out_dir must not be empty");

@@ -1,11 +1,12 @@
 #include <sphdem/grid.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphGridSetFromOptions(SphGrid *g, MPI_Comm comm)
 {
   PetscFunctionBeginUser;
   g->skin = 0.05;
   PetscOptionsBegin(comm, NULL, "Cell grid options", NULL);
-  PetscCall(PetscOptionsReal("-grid_skin", "Relative margin on the cell size over the kernel support 2h, for the particle motion within one step [-]", "SphGridSetFromOptions", g->skin, &g->skin, NULL));
+  PetscCall(SphOptionsReal("-grid_skin", "Relative margin on the cell size over the kernel support 2h, for the particle motion within one step [-]", "SphGridSetFromOptions", g->skin, &g->skin, NULL));
   PetscOptionsEnd();
   PetscCheck(g->skin >= 0 && g->skin <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-grid_skin must be in [0, 1], got %g", (double)g->skin);
   PetscFunctionReturn(0);

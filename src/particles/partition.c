@@ -20,6 +20,7 @@
 #include <metis.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <sphdem/options.h>
 
 #define SPH_METIS_SEED 20240611 /* fixed seed: the same counts give the same map on every run */
 
@@ -45,8 +46,8 @@ PetscErrorCode SphPartitionSetFromOptions(SphPartition *part, MPI_Comm comm)
                                 "SphPartitionSetFromOptions", loads, 2, loads[l], &l, NULL));
     part->measured = l == 1 ? PETSC_TRUE : PETSC_FALSE;
   }
-  PetscCall(PetscOptionsReal("-partition_imbalance", "Repartition when max/mean particle load exceeds this (> 1)", "SphPartitionSetFromOptions", part->imbalance_max, &part->imbalance_max, NULL));
-  PetscCall(PetscOptionsInt("-partition_check_interval", "Steps between load imbalance checks (>= 1)", "SphPartitionSetFromOptions", part->check_interval, &part->check_interval, NULL));
+  PetscCall(SphOptionsReal("-partition_imbalance", "Repartition when max/mean particle load exceeds this (> 1)", "SphPartitionSetFromOptions", part->imbalance_max, &part->imbalance_max, NULL));
+  PetscCall(SphOptionsInt("-partition_check_interval", "Steps between load imbalance checks (>= 1)", "SphPartitionSetFromOptions", part->check_interval, &part->check_interval, NULL));
   PetscOptionsEnd();
   /* Checked after PetscOptionsEnd() so that an error does not leave the options block open. */
   PetscCheck(part->imbalance_max > 1.0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-partition_imbalance %g is out of range: it must be > 1 (max/mean load, e.g. 1.10)", (double)part->imbalance_max);

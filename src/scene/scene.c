@@ -1,5 +1,6 @@
 #include <sphdem/scene.h>
 #include <sphdem/domain.h>
+#include <sphdem/options.h>
 
 static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm comm, const char *name, const char *help, PetscReal *boxes, PetscInt *nbox)
 {
@@ -8,7 +9,7 @@ static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm c
 
   PetscFunctionBeginUser;
   *nbox = 0;
-  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", boxes, &n, &set));
+  PetscCall(SphOptionsRealArray(name, help, "SphSceneSetFromOptions", boxes, &n, &set));
   if (!set) PetscFunctionReturn(0);
   PetscCheck(n > 0 && n % 6 == 0, comm, PETSC_ERR_ARG_SIZ, "%s expects 6 numbers per box (x0,y0,z0,x1,y1,z1 in m), got %" PetscInt_FMT " numbers (at most %d boxes)", name, n, SPH_MAX_BOXES);
   *nbox = n / 6;
@@ -23,7 +24,7 @@ static PetscErrorCode ReadVec3(PetscOptionItems *PetscOptionsObject, MPI_Comm co
   PetscInt n = 3;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", v, &n, set));
+  PetscCall(SphOptionsRealArray(name, help, "SphSceneSetFromOptions", v, &n, set));
   PetscCheck(!*set || n == 3, comm, PETSC_ERR_ARG_SIZ, "%s expects 3 numbers (x,y,z), got %" PetscInt_FMT, name, n);
   PetscFunctionReturn(0);
 }
@@ -38,11 +39,11 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   sc->layers = 0;
   sc->g[2]   = -9.81;
   PetscOptionsBegin(comm, NULL, "Scene options", NULL);
-  PetscCall(PetscOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
+  PetscCall(SphOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_size", "Open-top box tank, inner size Lx,Ly,Lz [m] (no tank if not given)", sc->tank_size, &sc->has_tank));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_origin", "Inner lower corner of the tank [m] (default 0,0,0)", sc->tank_origin, &set));
   PetscCheck(!set || sc->has_tank, comm, PETSC_ERR_ARG_WRONG, "-tank_origin given without -tank_size");
-  PetscCall(PetscOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-] (default 0: enough to fill the kernel support of the fluid next to a wall)", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
+  PetscCall(SphOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-] (default 0: enough to fill the kernel support of the fluid next to a wall)", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-fluid_boxes", "Water blocks at rest: x0,y0,z0,x1,y1,z1 per block [m]", sc->fluid, &sc->nfluid));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-obstacle_boxes", "Fixed solid boxes made of boundary particles: x0,y0,z0,x1,y1,z1 per box [m]", sc->obstacle, &sc->nobstacle));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-gravity", "Gravity gx,gy,gz [m/s^2] (default 0,0,-9.81)", sc->g, &set));

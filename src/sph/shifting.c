@@ -14,8 +14,8 @@ PetscErrorCode SphShiftingSetFromOptions(SphShifting *sh, const SphScheme *sc, M
   PetscCall(SphOptionsCheckBool(comm, "-sph_shifting"));
   PetscOptionsBegin(comm, NULL, "Particle shifting options", NULL);
   PetscCall(PetscOptionsBool("-sph_shifting", "Particle shifting (Lind et al. 2012): each step the water moves down its concentration gradient, along the free surface where it has one", "SphShiftingSetFromOptions", sh->on, &sh->on, NULL));
-  PetscCall(PetscOptionsReal("-sph_shifting_coef", "Shifting coefficient A of dr = -A h |v| dt grad C [-]", "SphShiftingSetFromOptions", sh->coef, &sh->coef, NULL));
-  PetscCall(PetscOptionsReal("-sph_shifting_surface", "Divergence of position below which a water particle is at the free surface (3 inside the water) [-]", "SphShiftingSetFromOptions", sh->surface, &sh->surface, NULL));
+  PetscCall(SphOptionsReal("-sph_shifting_coef", "Shifting coefficient A of dr = -A h |v| dt grad C [-]", "SphShiftingSetFromOptions", sh->coef, &sh->coef, NULL));
+  PetscCall(SphOptionsReal("-sph_shifting_surface", "Divergence of position below which a water particle is at the free surface (3 inside the water) [-]", "SphShiftingSetFromOptions", sh->surface, &sh->surface, NULL));
   PetscOptionsEnd();
   PetscCheck(sh->coef >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_shifting_coef %g: expected a coefficient >= 0", (double)sh->coef);
   PetscCheck(sh->surface >= 0 && sh->surface <= 3, comm, PETSC_ERR_ARG_OUTOFRANGE, "-sph_shifting_surface %g: expected a divergence of position in [0, 3]", (double)sh->surface);

@@ -1,5 +1,6 @@
 /* Body shape "box": edge lengths size[0..2] along body x, y, z, centred on the centre of mass. */
 #include <sphdem/bodydistance.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphBodySetBox(SphBody *b, const PetscReal size[3])
 {
@@ -20,7 +21,7 @@ static PetscErrorCode BoxSetFromOptions(SphBody *b, MPI_Comm comm, const char pr
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body: box", NULL);
-  PetscCall(PetscOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
+  PetscCall(SphOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
   PetscOptionsEnd();
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%ssize takes 3 values, got %" PetscInt_FMT, pre, n);
   PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%ssize must be three positive lengths for a box [m]", pre);

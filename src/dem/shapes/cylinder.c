@@ -1,5 +1,6 @@
 /* Body shape "cylinder": radius R, length L along body z, centred on the centre of mass. */
 #include <sphdem/bodydistance.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphBodySetCylinder(SphBody *b, PetscReal radius, PetscReal length)
 {
@@ -19,8 +20,8 @@ static PetscErrorCode CylinderSetFromOptions(SphBody *b, MPI_Comm comm, const ch
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body: cylinder", NULL);
-  PetscCall(PetscOptionsReal("-radius", "Cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
-  PetscCall(PetscOptionsReal("-length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
+  PetscCall(SphOptionsReal("-radius", "Cylinder radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
+  PetscCall(SphOptionsReal("-length", "Cylinder length, along body z [m]", "SphBodySetFromOptions", length, &length, NULL));
   PetscOptionsEnd();
   PetscCheck(radius > 0 && length > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sradius and -%slength must be positive for a cylinder [m], got %g and %g", pre, pre, (double)radius, (double)length);
   PetscCall(SphBodySetCylinder(b, radius, length));

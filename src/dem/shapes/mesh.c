@@ -4,6 +4,7 @@
 #include <sphdem/bodydistance.h>
 #include <sphdem/stl.h>
 #include <sphdem/vec3.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphBodySetMesh(SphBody *b, PetscInt ntri, const PetscReal xyz[])
 {
@@ -43,7 +44,7 @@ static PetscErrorCode MeshSetFromOptions(SphBody *b, MPI_Comm comm, const char p
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body: mesh", NULL);
   PetscCall(PetscOptionsString("-stl", "Closed triangle mesh of a mesh body (ASCII or binary STL)", "SphBodySetFromOptions", path, path, sizeof(path), NULL));
-  PetscCall(PetscOptionsReal("-stl_scale", "Factor from the STL file's units to m (0.001 for a file in mm) [-]", "SphBodySetFromOptions", stl_scale, &stl_scale, NULL));
+  PetscCall(SphOptionsReal("-stl_scale", "Factor from the STL file's units to m (0.001 for a file in mm) [-]", "SphBodySetFromOptions", stl_scale, &stl_scale, NULL));
   PetscOptionsEnd();
   PetscCheck(path[0], comm, PETSC_ERR_ARG_WRONG, "A mesh body needs -%sstl <file>", pre);
   PetscCheck(stl_scale > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sstl_scale must be positive, got %g", pre, (double)stl_scale);

@@ -1,6 +1,7 @@
 /* Body shape "sphere": radius R about the centre of mass. */
 #include <sphdem/bodydistance.h>
 #include <sphdem/vec3.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphBodySetSphere(SphBody *b, PetscReal radius)
 {
@@ -19,7 +20,7 @@ static PetscErrorCode SphereSetFromOptions(SphBody *b, MPI_Comm comm, const char
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body: sphere", NULL);
-  PetscCall(PetscOptionsReal("-radius", "Sphere radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
+  PetscCall(SphOptionsReal("-radius", "Sphere radius [m]", "SphBodySetFromOptions", radius, &radius, NULL));
   PetscOptionsEnd();
   PetscCheck(radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sradius must be positive for a sphere [m], got %g", pre, (double)radius);
   PetscCall(SphBodySetSphere(b, radius));
