@@ -24,7 +24,7 @@ PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
   PetscCall(PetscOptionsEnum("-body_fluid_boundary", "What the water sees of a body: layers (boundary layers at dp inside the surface, as the tank walls) or shell (the surface particles, the paper's single layer)", "SphBodiesSetFromOptions",
                              SphBodyFluidBoundaries, (PetscEnum)bs->fluid_boundary, (PetscEnum *)&bs->fluid_boundary, NULL));
   PetscCall(SphOptionsReal("-body_particle_mass", "With -body_fluid_boundary shell: mass of a surface particle over rho0 dp^3 [-] (default: calibrated so that a flat face feels the water's pressure)", "SphBodiesSetFromOptions", bs->mass_factor,
-                             &bs->mass_factor, NULL));
+                           &bs->mass_factor, NULL));
   PetscOptionsEnd();
   PetscCheck(bs->mass_factor == -1 || (bs->mass_factor > 0 && bs->mass_factor <= 10), comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_particle_mass must be in (0, 10], got %g", (double)bs->mass_factor);
   PetscCheck(bs->n >= 0 && bs->n <= SPH_MAX_BODIES, comm, PETSC_ERR_ARG_OUTOFRANGE, "-body_count must be in [0, %d], got %" PetscInt_FMT, SPH_MAX_BODIES, bs->n);
@@ -40,38 +40,67 @@ PetscErrorCode SphBodiesSetFromOptions(SphBodies *bs, MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
-/* Body-frame points of body b's boundary layers: the shape's own lattice where it has one (a box:
+/* Lattice points, particles and their coordinates are indexed by PetscInt: a body may hold at most
+   this many of each (3 coordinates per point must still be indexable). */
+#define SPH_BODY_MAX_POINTS (PETSC_MAX_INT / 3)
+
+/* Body-frame points of body k's boundary layers: the shape's own lattice where it has one (a box:
    the first layer dp/2 under each face, as the tank walls under theirs), else a lattice of spacing
    dp about the centre of mass over the shape's bounding box, the points between dp/4 and `layers`
-   dp deep. *vol: the lattice cell volume. */
-static PetscErrorCode FillSample(const SphBody *b, PetscReal dp, PetscInt layers, PetscInt *n, PetscReal **xb, PetscReal *vol)
+   dp deep. *vol: the lattice cell volume. The lattice is sized in 64 bits first: a body too large
+   for dp is refused before anything is allocated. */
+static PetscErrorCode FillSample(const SphBody *b, PetscInt k, PetscReal dp, PetscInt layers, MPI_Comm comm, PetscInt *n, PetscReal **xb, PetscReal *vol)
 {
-  PetscReal lo[3], hi[3], ext[3], o[3];
-  PetscInt  N[3], m = 0;
+  PetscReal    lo[3], hi[3], ext[3], o[3], total = 1;
+  PetscInt     N[3];
+  SphPointList p = {0, 0, NULL};
 
   PetscFunctionBeginUser;
+  b->ops->Bounds(b, lo, hi);
+  for (int d = 0; d < 3; d++) {
+    ext[d] = PetscMax(PetscAbsReal(lo[d]), PetscAbsReal(hi[d]));
+    total *= 2 * PetscCeilReal(ext[d] / dp);
+  }
+  PetscCheck(total <= SPH_BODY_MAX_POINTS, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "body %" PetscInt_FMT " needs a lattice of %.4g points at dp = %g m for its boundary layers (its bounding box is %g x %g x %g m), more than the %d a body can hold: use a larger -dp or a smaller body", k, (double)total, (double)dp,
+             (double)(hi[0] - lo[0]), (double)(hi[1] - lo[1]), (double)(hi[2] - lo[2]), SPH_BODY_MAX_POINTS);
   if (b->ops->Fill) {
     PetscCall(b->ops->Fill(b, dp, layers, n, xb, vol));
     PetscFunctionReturn(0);
   }
-  b->ops->Bounds(b, lo, hi);
   for (int d = 0; d < 3; d++) {
-    ext[d] = PetscMax(PetscAbsReal(lo[d]), PetscAbsReal(hi[d]));
-    N[d]   = 2 * (PetscInt)PetscCeilReal(ext[d] / dp);
-    o[d]   = -0.5 * N[d] * dp;
+    N[d] = 2 * (PetscInt)PetscCeilReal(ext[d] / dp);
+    o[d] = -0.5 * N[d] * dp;
   }
-  PetscCall(PetscMalloc1(3 * (size_t)(N[0] * N[1] * N[2]) + 3, xb));
+  /* a growing list: only the layers under the surface are kept, far fewer than the lattice */
   for (PetscInt k = 0; k < N[2]; k++)
     for (PetscInt j = 0; j < N[1]; j++)
       for (PetscInt i = 0; i < N[0]; i++) {
-        const PetscReal p[3]  = {o[0] + (i + 0.5) * dp, o[1] + (j + 0.5) * dp, o[2] + (k + 0.5) * dp};
-        const PetscReal depth = -SphBodySignedDistanceBody(b, p);
+        const PetscReal q[3]  = {o[0] + (i + 0.5) * dp, o[1] + (j + 0.5) * dp, o[2] + (k + 0.5) * dp};
+        const PetscReal depth = -SphBodySignedDistanceBody(b, q);
         if (depth < 0.25 * dp || depth > layers * dp) continue;
-        for (int d = 0; d < 3; d++) (*xb)[3 * m + d] = p[d];
-        m++;
+        PetscCall(SphPointListPush(&p, q[0], q[1], q[2]));
       }
-  *n   = m;
+  *n   = p.n;
+  *xb  = p.x;
   *vol = dp * dp * dp;
+  if (!*xb) PetscCall(PetscMalloc1(3, xb)); /* a body thinner than a layer: none, but a buffer to free */
+  PetscFunctionReturn(0);
+}
+
+/* Refuse a body whose surface sample cannot be stored: the sample's size is about the bounding box's
+   area over spacing^2 (an upper estimate), known before any point is made. */
+static PetscErrorCode CheckSurfaceSize(const SphBody *b, PetscInt k, PetscReal s, MPI_Comm comm)
+{
+  PetscReal lo[3], hi[3], e[3], area;
+
+  PetscFunctionBeginUser;
+  b->ops->Bounds(b, lo, hi);
+  for (int d = 0; d < 3; d++) e[d] = hi[d] - lo[d];
+  area = 2 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
+  PetscCheck(area / (s * s) <= SPH_BODY_MAX_POINTS, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "body %" PetscInt_FMT " needs about %.4g surface particles at spacing %g m (its bounding box is %g x %g x %g m), more than the %d a body can hold: use a larger -body_particle_spacing or -dp, or a smaller body", k,
+             (double)(area / (s * s)), (double)s, (double)e[0], (double)e[1], (double)e[2], SPH_BODY_MAX_POINTS);
   PetscFunctionReturn(0);
 }
 
@@ -87,7 +116,9 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, P
     bs->nfill_total = 0;
     for (PetscInt k = 0; k < bs->n; k++) {
       PetscReal vol = 0;
-      PetscCall(FillSample(&bs->b[k], dp, layers, &bs->nfill[k], &xs[k], &vol));
+      PetscCall(FillSample(&bs->b[k], k, dp, layers, comm, &bs->nfill[k], &xs[k], &vol));
+      PetscCheck((PetscInt64)bs->nfill_total + bs->nfill[k] <= SPH_BODY_MAX_POINTS, comm, PETSC_ERR_ARG_OUTOFRANGE, "bodies 0 to %" PetscInt_FMT " need %lld boundary particles, more than the %d the bodies can hold: use a larger -dp", k,
+                 (long long)((PetscInt64)bs->nfill_total + bs->nfill[k]), SPH_BODY_MAX_POINTS);
       bs->mfill[k] = fl->rho0 * vol;
       bs->foff[k]  = bs->nfill_total;
       bs->nfill_total += bs->nfill[k];
@@ -111,7 +142,10 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, P
     bs->nsurf_total = 0;
     for (PetscInt k = 0; k < bs->n; k++) {
       PetscCall(SphBodySetGravity(&bs->b[k], g));
+      PetscCall(CheckSurfaceSize(&bs->b[k], k, bs->spacing, comm));
       PetscCall(SphBodySurfaceSample(&bs->b[k], bs->spacing, &bs->nsurf[k], &xs[k]));
+      PetscCheck((PetscInt64)bs->nsurf_total + bs->nsurf[k] <= SPH_BODY_MAX_POINTS, comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "bodies 0 to %" PetscInt_FMT " need %lld surface particles, more than the %d the bodies can hold: use a larger -body_particle_spacing", k, (long long)((PetscInt64)bs->nsurf_total + bs->nsurf[k]), SPH_BODY_MAX_POINTS);
       bs->rbound[k] = SphBodySurfaceBoundingRadius(bs->nsurf[k], xs[k]);
       for (PetscInt j = 0; j < bs->nsurf[k]; j++)
         for (int d = 0; d < 3; d++) bs->ext[3 * k + d] = PetscMax(bs->ext[3 * k + d], PetscAbsReal(xs[k][3 * j + d]));
@@ -130,7 +164,6 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, P
     }
     PetscCall(PetscFree(xs));
   }
-  (void)comm;
   PetscFunctionReturn(0);
 }
 

@@ -6,7 +6,9 @@ PetscErrorCode SphPointListPush(SphPointList *p, PetscReal x, PetscReal y, Petsc
   PetscFunctionBeginUser;
   if (p->n == p->cap) {
     PetscReal *nx;
-    p->cap = PetscMax(64, 2 * p->cap);
+    /* 3 coordinates per point must stay indexable; doubled in 64 bits */
+    PetscCheck(p->n < PETSC_MAX_INT / 3, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "A body's point list reached %" PetscInt_FMT " points, as many as can be indexed: use a larger spacing", p->n);
+    p->cap = (PetscInt)PetscMin((PetscInt64)PETSC_MAX_INT / 3, PetscMax(64, 2 * (PetscInt64)p->cap));
     PetscCall(PetscMalloc1(3 * (size_t)p->cap, &nx));
     if (p->n) PetscCall(PetscArraycpy(nx, p->x, 3 * (size_t)p->n));
     PetscCall(PetscFree(p->x));

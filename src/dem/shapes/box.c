@@ -124,7 +124,7 @@ static PetscErrorCode BoxFill(const SphBody *b, PetscReal dp, PetscInt layers, P
     h[d]  = b->size[d] / N[d];
     lo[d] = -0.5 * b->size[d];
   }
-  PetscCall(PetscMalloc1(3 * (size_t)(N[0] * N[1] * N[2]) + 3, xb));
+  PetscCall(PetscMalloc1(3 * (size_t)N[0] * (size_t)N[1] * (size_t)N[2] + 3, xb)); /* sized in 64 bits; FillSample (bodies.c) bounds the count */
   for (PetscInt k = 0; k < N[2]; k++)
     for (PetscInt j = 0; j < N[1]; j++)
       for (PetscInt i = 0; i < N[0]; i++) {
