@@ -19,18 +19,27 @@ PetscErrorCode SphGridSetUp(SphGrid *g, MPI_Comm comm, const PetscReal lo[3], co
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &g->rank));
   PetscCallMPI(MPI_Comm_size(comm, &g->size));
-  for (int d = 0; d < 3; d++) {
-    PetscReal L = hi[d] - lo[d];
-    PetscCheck(L > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "Domain box is empty in direction %d: lo %g, hi %g", d, (double)lo[d], (double)hi[d]);
-    g->lo[d]  = lo[d];
-    g->hi[d]  = hi[d];
-    g->n[d]   = PetscMax(1, (PetscInt)PetscFloorReal(L / (support * (1.0 + g->skin))));
-    g->cs[d]  = L / g->n[d];
-    g->ics[d] = 1.0 / g->cs[d];
-    g->N[d]   = g->n[d] + 2;
+  {
+    /* the cell counts in double first: a domain of many supports overflows PetscInt in the cast or
+       in the product before any check on the product could run */
+    PetscReal n[3], total = 1;
+    for (int d = 0; d < 3; d++) {
+      const PetscReal L = hi[d] - lo[d];
+      PetscCheck(L > 0 && PetscIsNormalReal(L), comm, PETSC_ERR_ARG_OUTOFRANGE, "Domain box is empty or not finite in direction %c: lo %g, hi %g m", "xyz"[d], (double)lo[d], (double)hi[d]);
+      n[d] = PetscMax(1.0, PetscFloorReal(L / (support * (1.0 + g->skin))));
+      total *= n[d] + 2;
+    }
+    PetscCheck(total < 2.0e9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Cell grid of %.4g x %.4g x %.4g cells (domain [%g, %g] x [%g, %g] x [%g, %g] m, cells of the kernel support %g m) too large for 32-bit indices: use a larger -dp or a smaller domain",
+               (double)n[0], (double)n[1], (double)n[2], (double)lo[0], (double)hi[0], (double)lo[1], (double)hi[1], (double)lo[2], (double)hi[2], (double)support);
+    for (int d = 0; d < 3; d++) {
+      g->lo[d]  = lo[d];
+      g->hi[d]  = hi[d];
+      g->n[d]   = (PetscInt)n[d];
+      g->cs[d]  = (hi[d] - lo[d]) / g->n[d];
+      g->ics[d] = 1.0 / g->cs[d];
+      g->N[d]   = g->n[d] + 2;
+    }
   }
-  PetscCheck((double)g->N[0] * g->N[1] * g->N[2] < 2.0e9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Cell grid of %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT " cells too large for 32-bit indices: use a larger -dp or a smaller domain", g->n[0],
-             g->n[1], g->n[2]);
   g->ncells = g->N[0] * g->N[1] * g->N[2];
   for (PetscInt dz = -1; dz <= 1; dz++)
     for (PetscInt dy = -1; dy <= 1; dy++)

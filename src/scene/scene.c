@@ -29,6 +29,28 @@ static PetscErrorCode ReadVec3(PetscOptionItems *PetscOptionsObject, MPI_Comm co
   PetscFunctionReturn(0);
 }
 
+/* A box's lattice must be indexable: its corners within 2^30 dp of the anchor (so that i and i + 1
+   fit a PetscInt) and fewer points in all than particles can be counted; an unchecked box of 1e12 m
+   overflowed the lattice range and its loops never ended. b < 0: the tank. */
+static PetscErrorCode CheckLattice(const SphScene *sc, MPI_Comm comm, const char *name, PetscInt b, const PetscReal *B)
+{
+  const PetscReal lim       = 1073741824.0;
+  PetscReal       total     = 1;
+  char            which[32] = "";
+
+  PetscFunctionBeginUser;
+  if (b >= 0) PetscCall(PetscSNPrintf(which, sizeof(which), ": box %" PetscInt_FMT, b));
+  for (int d = 0; d < 3; d++) {
+    const PetscReal r0 = (B[d] - sc->anchor[d]) / sc->dp, r1 = (B[3 + d] - sc->anchor[d]) / sc->dp;
+    PetscCheck(PetscAbsReal(r0) < lim && PetscAbsReal(r1) < lim, comm, PETSC_ERR_ARG_OUTOFRANGE, "%s%s reaches %.4g dp from the lattice's origin in %c, more than the %.4g a lattice index can count: use a larger -dp or smaller boxes", name, which,
+               (double)PetscMax(PetscAbsReal(r0), PetscAbsReal(r1)), "xyz"[d], (double)lim);
+    total *= PetscMax(1.0, r1 - r0);
+  }
+  PetscCheck(total < PETSC_MAX_INT, comm, PETSC_ERR_ARG_OUTOFRANGE, "%s%s holds %.4g lattice points at dp = %g m, more than the %d particles this build can index: use a larger -dp or smaller boxes", name, which, (double)total, (double)sc->dp,
+             PETSC_MAX_INT);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
 {
   PetscBool set, lo_set, hi_set;
@@ -72,6 +94,17 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
     }
   }
   for (int d = 0; d < 3; d++) sc->anchor[d] = sc->has_tank ? sc->tank_origin[d] : (sc->nfluid ? sc->fluid[d] : sc->obstacle[d]);
+  /* lattice indices are PetscInt, counted from the anchor: every box must fit before the loops run */
+  if (sc->has_tank) {
+    PetscReal B[6];
+    for (int d = 0; d < 3; d++) {
+      B[d]     = sc->tank_origin[d] - 8 * sc->dp; /* its walls: at most 8 layers */
+      B[3 + d] = sc->tank_origin[d] + sc->tank_size[d] + 8 * sc->dp;
+    }
+    PetscCall(CheckLattice(sc, comm, "-tank_size", -1, B));
+  }
+  for (PetscInt b = 0; b < sc->nfluid; b++) PetscCall(CheckLattice(sc, comm, "-fluid_boxes", b, &sc->fluid[6 * b]));
+  for (PetscInt b = 0; b < sc->nobstacle; b++) PetscCall(CheckLattice(sc, comm, "-obstacle_boxes", b, &sc->obstacle[6 * b]));
   /* A tank whose width is not a whole number of dp: the nearest whole number n of columns, centred
      across it (x and y), so the water and walls are as symmetric as the tank and the water as wide
      as it can be (n dp within dp/2 of the width). Laid from its corner, the water of a 150 mm tank at
@@ -176,6 +209,12 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
   /* A fluid particle dp/2 from a wall sees 2h - dp/2 into it: that many layers make its kernel whole,
      without which the wall pulls the water next to it into a circulation. */
   if (!sc->layers) sc->layers = PetscMax(1, (PetscInt)PetscCeilReal(support / sc->dp - 0.5 - 1e-9));
+  /* Narrower than h, the water between two walls is thinner than one smoothing length: no particle
+     in it has a kernel that is mostly water. */
+  if (sc->has_tank)
+    for (int d = 0; d < 3; d++)
+      PetscCheck(sc->tank_size[d] >= 0.5 * support, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size %g m in %c is narrower than the smoothing length h = %g m (half the kernel support 2h = %g m): use a wider tank, a smaller -dp or a smaller -sph_hfac",
+                 (double)sc->tank_size[d], "xyz"[d], (double)(0.5 * support), (double)support);
   if (sc->domain_lo[0] < sc->domain_hi[0]) PetscFunctionReturn(0); /* given by the user */
   for (int d = 0; d < 3; d++) {
     lo[d] = PETSC_MAX_REAL;
