@@ -93,53 +93,56 @@ PetscErrorCode SphH5WriteStringAttribute(hid_t fid, const char *name, const char
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphH5DatasetRows(hid_t fid, const char *name, hsize_t ncol, hsize_t *nrows, const char *fname)
+PetscErrorCode SphH5DatasetRows(MPI_Comm comm, hid_t fid, const char *name, hsize_t ncol, hsize_t *nrows, const char *fname)
 {
   hid_t   dset, space;
   hsize_t dims[2] = {0, 1};
   int     rnk;
 
   PetscFunctionBeginUser;
-  SphH5Call(dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
-  SphH5Call(space = H5Dget_space(dset), fname);
-  SphH5Call(rnk = H5Sget_simple_extent_ndims(space), fname);
-  PetscCheck(rnk == (ncol > 1 ? 2 : 1), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has rank %d, expected %d", fname, name, rnk, ncol > 1 ? 2 : 1);
-  SphH5Call(H5Sget_simple_extent_dims(space, dims, NULL), fname);
-  PetscCheck(rnk == 1 || dims[1] == ncol, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has %llu columns, expected %llu", fname, name, (unsigned long long)dims[1], (unsigned long long)ncol);
+  SphH5CallAll(comm, dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
+  SphH5CallAll(comm, space = H5Dget_space(dset), fname);
+  SphH5CallAll(comm, rnk = H5Sget_simple_extent_ndims(space), fname);
+  PetscCheck(rnk == (ncol > 1 ? 2 : 1), comm, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has rank %d, expected %d", fname, name, rnk, ncol > 1 ? 2 : 1);
+  SphH5CallAll(comm, H5Sget_simple_extent_dims(space, dims, NULL), fname);
+  PetscCheck(rnk == 1 || dims[1] == ncol, comm, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has %llu columns, expected %llu", fname, name, (unsigned long long)dims[1], (unsigned long long)ncol);
   *nrows = dims[0];
-  SphH5Call(H5Sclose(space), fname);
-  SphH5Call(H5Dclose(dset), fname);
+  SphH5CallAll(comm, H5Sclose(space), fname);
+  SphH5CallAll(comm, H5Dclose(dset), fname);
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphH5ReadDataset(hid_t fid, hid_t dxpl, const char *name, hid_t mtype, hsize_t ncol, hsize_t off, hsize_t n, void *buf, const char *fname)
+PetscErrorCode SphH5ReadDataset(MPI_Comm comm, hid_t fid, hid_t dxpl, const char *name, hid_t mtype, hsize_t ncol, hsize_t off, hsize_t n, void *buf, const char *fname)
 {
   const int rnk      = ncol > 1 ? 2 : 1;
   hsize_t   mdims[2] = {n, ncol}, start[2] = {off, 0}, nrows;
   hid_t     fspace, mspace, dset;
   double    dummy[3];
+  char      msg[SPH_CHECK_MSG_LEN] = "";
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5DatasetRows(fid, name, ncol, &nrows, fname));
-  PetscCheck(off + n <= nrows, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: dataset /%s has %llu rows, reading [%llu, %llu)", fname, name, (unsigned long long)nrows, (unsigned long long)off, (unsigned long long)(off + n));
-  SphH5Call(dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
-  SphH5Call(fspace = H5Dget_space(dset), fname);
-  SphH5Call(mspace = H5Screate_simple(rnk, mdims, NULL), fname);
+  PetscCall(SphH5DatasetRows(comm, fid, name, ncol, &nrows, fname));
+  /* each rank reads its own rows: a short dataset fails on the last ranks only */
+  if (off + n > nrows) PetscCall(PetscSNPrintf(msg, sizeof(msg), "%s: dataset /%s has %llu rows, reading [%llu, %llu)", fname, name, (unsigned long long)nrows, (unsigned long long)off, (unsigned long long)(off + n)));
+  PetscCall(SphCheckCollective(comm, (PetscBool)(off + n > nrows), PETSC_ERR_FILE_UNEXPECTED, msg));
+  SphH5CallAll(comm, dset = H5Dopen2(fid, name, H5P_DEFAULT), fname);
+  SphH5CallAll(comm, fspace = H5Dget_space(dset), fname);
+  SphH5CallAll(comm, mspace = H5Screate_simple(rnk, mdims, NULL), fname);
   PetscCall(SelectRows(fspace, mspace, start, mdims, &buf, dummy, fname));
-  if (nrows > 0) SphH5Call(H5Dread(dset, mtype, mspace, fspace, dxpl, buf), fname);
-  SphH5Call(H5Sclose(mspace), fname);
-  SphH5Call(H5Sclose(fspace), fname);
-  SphH5Call(H5Dclose(dset), fname);
+  if (nrows > 0) SphH5CallAll(comm, H5Dread(dset, mtype, mspace, fspace, dxpl, buf), fname);
+  SphH5CallAll(comm, H5Sclose(mspace), fname);
+  SphH5CallAll(comm, H5Sclose(fspace), fname);
+  SphH5CallAll(comm, H5Dclose(dset), fname);
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphH5ReadAttribute(hid_t fid, const char *name, hid_t mtype, void *val, const char *fname)
+PetscErrorCode SphH5ReadAttribute(MPI_Comm comm, hid_t fid, const char *name, hid_t mtype, void *val, const char *fname)
 {
   hid_t attr;
 
   PetscFunctionBeginUser;
-  SphH5Call(attr = H5Aopen(fid, name, H5P_DEFAULT), fname);
-  SphH5Call(H5Aread(attr, mtype, val), fname);
-  SphH5Call(H5Aclose(attr), fname);
+  SphH5CallAll(comm, attr = H5Aopen(fid, name, H5P_DEFAULT), fname);
+  SphH5CallAll(comm, H5Aread(attr, mtype, val), fname);
+  SphH5CallAll(comm, H5Aclose(attr), fname);
   PetscFunctionReturn(0);
 }

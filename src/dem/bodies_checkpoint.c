@@ -44,12 +44,12 @@ PetscErrorCode SphBodiesCheckpointLoad(SphBodies *bs, SphCheckpointFile *cf)
   PetscReal *st, *fo;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5ReadAttribute(cf->fid, "nbodies", H5T_NATIVE_INT64, &nb, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "nbodies", H5T_NATIVE_INT64, &nb, cf->fname));
   PetscCheck(nb == bs->n, cf->comm, PETSC_ERR_ARG_INCOMP, "-ts_restart %s: the checkpoint has %lld bodies, the options -body_count %" PetscInt_FMT ": restart with the run's own options", cf->fname, (long long)nb, bs->n);
   if (!bs->n) PetscFunctionReturn(0);
   PetscCall(PetscMalloc2(SPH_BODY_STATE_NCOL * bs->n, &st, SPH_BODY_FORCE_NCOL * bs->n, &fo));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "body_state", H5T_NATIVE_DOUBLE, SPH_BODY_STATE_NCOL, 0, (hsize_t)bs->n, st, cf->fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "body_force", H5T_NATIVE_DOUBLE, SPH_BODY_FORCE_NCOL, 0, (hsize_t)bs->n, fo, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "body_state", H5T_NATIVE_DOUBLE, SPH_BODY_STATE_NCOL, 0, (hsize_t)bs->n, st, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "body_force", H5T_NATIVE_DOUBLE, SPH_BODY_FORCE_NCOL, 0, (hsize_t)bs->n, fo, cf->fname));
   for (PetscInt k = 0; k < bs->n; k++) {
     SphBody         *b = &bs->b[k];
     const PetscReal *s = st + SPH_BODY_STATE_NCOL * k, *q = fo + SPH_BODY_FORCE_NCOL * k;

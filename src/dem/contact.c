@@ -573,10 +573,10 @@ PetscErrorCode SphContactHistoryCheckpointLoad(SphContactHistory *hist, SphCheck
   PetscReal  *xi;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5DatasetRows(cf->fid, "contact_key", 1, &nh, cf->fname));
+  PetscCall(SphH5DatasetRows(cf->comm, cf->fid, "contact_key", 1, &nh, cf->fname));
   PetscCall(PetscMalloc2(nh + 1, &key, 3 * nh + 3, &xi));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "contact_key", H5T_NATIVE_INT64, 1, 0, nh, key, cf->fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "contact_xi", H5T_NATIVE_DOUBLE, 3, 0, nh, xi, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "contact_key", H5T_NATIVE_INT64, 1, 0, nh, key, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "contact_xi", H5T_NATIVE_DOUBLE, 3, 0, nh, xi, cf->fname));
   PetscCall(SphContactHistoryBeginEvaluation(hist));
   for (hsize_t i = 0; i < nh; i++) PetscCall(SphContactHistorySet(hist, key[i], xi + 3 * i));
   PetscCall(SphContactHistoryCommit(hist));

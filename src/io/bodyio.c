@@ -191,11 +191,11 @@ PetscErrorCode SphBodyIOCheckpointLoad(SphBodyIO *io, SphCheckpointFile *cf)
   double  *rows, next;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5DatasetRows(cf->fid, "body_rows", SPH_BODYIO_NCOL, &nrows, cf->fname));
+  PetscCall(SphH5DatasetRows(cf->comm, cf->fid, "body_rows", SPH_BODYIO_NCOL, &nrows, cf->fname));
   mine = cf->rank == 0 ? (PetscInt)nrows : 0;
   PetscCall(PetscMalloc1((size_t)mine * SPH_BODYIO_NCOL + 1, &rows));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "body_rows", H5T_NATIVE_DOUBLE, SPH_BODYIO_NCOL, 0, (hsize_t)mine, rows, cf->fname));
-  PetscCall(SphH5ReadAttribute(cf->fid, "body_next", H5T_NATIVE_DOUBLE, &next, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "body_rows", H5T_NATIVE_DOUBLE, SPH_BODYIO_NCOL, 0, (hsize_t)mine, rows, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "body_next", H5T_NATIVE_DOUBLE, &next, cf->fname));
   PetscCall(SphBodyIOSetHistory(io, mine, rows, next));
   PetscCall(PetscFree(rows));
   PetscFunctionReturn(0);

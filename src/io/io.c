@@ -888,22 +888,22 @@ PetscErrorCode SphIOCheckpointLoad(SphIO io, SphCheckpointFile *cf)
   htri_t      layout;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5ReadAttribute(cf->fid, "time", H5T_NATIVE_DOUBLE, &t, cf->fname));
-  PetscCall(SphH5DatasetRows(cf->fid, "out_time", 1, &nout, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "time", H5T_NATIVE_DOUBLE, &t, cf->fname));
+  PetscCall(SphH5DatasetRows(cf->comm, cf->fid, "out_time", 1, &nout, cf->fname));
   PetscCall(PetscMalloc7(nout + 1, &tt, nout + 1, &np, nout + 1, &hb32, nout + 1, &hb, nout + 1, &pr32, nout + 1, &pr, nout + 1, &nw));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "out_time", H5T_NATIVE_DOUBLE, 1, 0, nout, tt, cf->fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "out_n", H5T_NATIVE_INT64, 1, 0, nout, np, cf->fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "out_fields", H5T_NATIVE_INT32, 1, 0, nout, hb32, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "out_time", H5T_NATIVE_DOUBLE, 1, 0, nout, tt, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "out_n", H5T_NATIVE_INT64, 1, 0, nout, np, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "out_fields", H5T_NATIVE_INT32, 1, 0, nout, hb32, cf->fname));
   SphH5Call(layout = H5Lexists(cf->fid, "out_prec", H5P_DEFAULT), cf->fname);
   if (layout > 0) {
-    PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "out_prec", H5T_NATIVE_INT32, 1, 0, nout, pr32, cf->fname));
-    PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "out_nwall", H5T_NATIVE_INT64, 1, 0, nout, nw, cf->fname));
+    PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "out_prec", H5T_NATIVE_INT32, 1, 0, nout, pr32, cf->fname));
+    PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "out_nwall", H5T_NATIVE_INT64, 1, 0, nout, nw, cf->fname));
   } else
     for (hsize_t k = 0; k < nout; k++) {
       pr32[k] = 8;
       nw[k]   = 0;
     }
-  PetscCall(SphH5ReadAttribute(cf->fid, "out_next", H5T_NATIVE_DOUBLE, &next, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "out_next", H5T_NATIVE_DOUBLE, &next, cf->fname));
   for (hsize_t k = 0; k < nout; k++) {
     hb[k] = hb32[k];
     pr[k] = pr32[k];

@@ -295,7 +295,7 @@ PetscErrorCode SphDomainCheckpointLoad(SphDomain *dom, SphCheckpointFile *cf)
   int64_t nremoved;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5ReadAttribute(cf->fid, "nremoved", H5T_NATIVE_INT64, &nremoved, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "nremoved", H5T_NATIVE_INT64, &nremoved, cf->fname));
   dom->nremoved = (PetscInt)nremoved;
   PetscFunctionReturn(0);
 }

@@ -1,5 +1,6 @@
 #include <sphdem/particles.h>
 #include <string.h>
+#include <sphdem/options.h>
 
 const char *const SphKindNames[] = {"fluid", "fixed", "moving", "surface"};
 
@@ -261,25 +262,30 @@ PetscErrorCode SphParticlesCheckpointLoad(SphParticles *ps, SphCheckpointFile *c
 
   PetscFunctionBeginUser;
   /* an even block per rank; the first domain update sends each particle to its owner */
-  PetscCall(SphH5DatasetRows(cf->fid, "position", 3, &N, fname));
+  PetscCall(SphH5DatasetRows(cf->comm, cf->fid, "position", 3, &N, fname));
   Block((PetscInt64)N, cf->rank, cf->size, &off, &n);
   PetscCall(SphParticlesSetLocalSize(ps, (PetscInt)n));
   PetscCall(SphParticlesGetFields(ps, &f));
   PetscCall(PetscMalloc1(n + 1, &ibuf));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "position", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.x, fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "velocity", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.v, fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "density", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.rho, fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "mass", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.m, fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "kind", H5T_NATIVE_INT32, 1, (hsize_t)off, (hsize_t)n, ibuf, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "position", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.x, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "velocity", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.v, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "density", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.rho, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "mass", H5T_NATIVE_DOUBLE, 1, (hsize_t)off, (hsize_t)n, f.m, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "kind", H5T_NATIVE_INT32, 1, (hsize_t)off, (hsize_t)n, ibuf, fname));
   for (PetscInt64 i = 0; i < n; i++) f.kind[i] = ibuf[i];
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "id", H5T_NATIVE_INT64, 1, (hsize_t)off, (hsize_t)n, f.id, fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "id", H5T_NATIVE_INT64, 1, (hsize_t)off, (hsize_t)n, f.id, fname));
   if (f.body) {
-    PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "body", H5T_NATIVE_INT32, 1, (hsize_t)off, (hsize_t)n, ibuf, fname));
-    for (PetscInt64 i = 0; i < n; i++) {
-      PetscCheck(ibuf[i] >= -1 && ibuf[i] < nbodies, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "-ts_restart %s: particle %lld of body %d, the scene has %" PetscInt_FMT " bodies", fname, (long long)f.id[i], (int)ibuf[i], nbodies);
+    PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "body", H5T_NATIVE_INT32, 1, (hsize_t)off, (hsize_t)n, ibuf, fname));
+    /* a bad index lies in one rank's share only: every rank raises it, before the next collective read */
+    char      msg[SPH_CHECK_MSG_LEN] = "";
+    PetscBool bad                    = PETSC_FALSE;
+    for (PetscInt64 i = 0; i < n && !bad; i++) {
+      bad = (PetscBool)(ibuf[i] < -1 || ibuf[i] >= nbodies);
+      if (bad) PetscCall(PetscSNPrintf(msg, sizeof(msg), "-ts_restart %s: particle %lld of body %d, the scene has %" PetscInt_FMT " bodies", fname, (long long)f.id[i], (int)ibuf[i], nbodies));
       f.body[i] = ibuf[i];
     }
-    PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "body_offset", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.xb, fname));
+    PetscCall(SphCheckCollective(cf->comm, bad, PETSC_ERR_FILE_UNEXPECTED, msg));
+    PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "body_offset", H5T_NATIVE_DOUBLE, 3, (hsize_t)off, (hsize_t)n, f.xb, fname));
   }
   for (PetscInt64 i = 0; i < n; i++) f.rank[i] = cf->rank;
   PetscCall(PetscFree(ibuf));

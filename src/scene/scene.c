@@ -209,9 +209,9 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
   /* A fluid particle dp/2 from a wall sees 2h - dp/2 into it: that many layers make its kernel whole,
      without which the wall pulls the water next to it into a circulation. */
   if (!sc->layers) sc->layers = PetscMax(1, (PetscInt)PetscCeilReal(support / sc->dp - 0.5 - 1e-9));
-  /* Narrower than h, the water between two walls is thinner than one smoothing length: no particle
+  /* Narrower than h, the water between two walls (the bodies' walls are planes, any width holds them) is thinner than one smoothing length: no particle
      in it has a kernel that is mostly water. */
-  if (sc->has_tank)
+  if (sc->has_tank && sc->nfluid)
     for (int d = 0; d < 3; d++)
       PetscCheck(sc->tank_size[d] >= 0.5 * support, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size %g m in %c is narrower than the smoothing length h = %g m (half the kernel support 2h = %g m): use a wider tank, a smaller -dp or a smaller -sph_hfac",
                  (double)sc->tank_size[d], "xyz"[d], (double)(0.5 * support), (double)support);
@@ -488,7 +488,7 @@ PetscErrorCode SphSceneCheckpointLoad(SphScene *sc, SphCheckpointFile *cf)
   double dp;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5ReadAttribute(cf->fid, "dp", H5T_NATIVE_DOUBLE, &dp, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "dp", H5T_NATIVE_DOUBLE, &dp, cf->fname));
   PetscCheck(PetscAbsReal(dp - sc->dp) <= 1e-12 * dp, cf->comm, PETSC_ERR_ARG_INCOMP, "-ts_restart %s: the checkpoint has dp = %g m, the options -dp = %g m: restart with the run's own options", cf->fname, dp, (double)sc->dp);
   PetscFunctionReturn(0);
 }
