@@ -104,6 +104,40 @@ static PetscErrorCode CheckSurfaceSize(const SphBody *b, PetscInt k, PetscReal s
   PetscFunctionReturn(0);
 }
 
+/* Deepest point of a's surface sample inside b, at the bodies' start [m] (0 if none). */
+static PetscReal StartDepth(const SphBodies *bs, PetscInt a, PetscInt b)
+{
+  const SphBody *A = &bs->b[a], *B = &bs->b[b];
+  PetscReal      depth = 0;
+  for (PetscInt j = bs->xoff[a]; j < bs->xoff[a + 1]; j++) {
+    PetscReal x[3], r[3];
+    SphBodyToWorld(A, &bs->xb[3 * j], x);
+    for (int d = 0; d < 3; d++) r[d] = x[d] - B->x[d];
+    if (SphDot3(r, r) > bs->rbound[b] * bs->rbound[b]) continue; /* outside b's bounding sphere */
+    depth = PetscMax(depth, -SphBodySignedDistance(B, x));
+  }
+  return depth;
+}
+
+/* Two bodies placed inside each other would start with a contact force of kn times the overlap and
+   fly apart: refused, unless they merely touch (flush faces: within half a surface spacing, the
+   sample's own resolution). Bodies are replicated, so every rank finds the same. */
+static PetscErrorCode CheckStartOverlap(const SphBodies *bs, MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt a = 0; a < bs->n; a++)
+    for (PetscInt b = a + 1; b < bs->n; b++) {
+      PetscReal r[3], depth;
+      for (int d = 0; d < 3; d++) r[d] = bs->b[a].x[d] - bs->b[b].x[d];
+      if (SphDot3(r, r) >= PetscSqr(bs->rbound[a] + bs->rbound[b])) continue;
+      depth = PetscMax(StartDepth(bs, a, b), StartDepth(bs, b, a));
+      PetscCheck(depth <= 0.5 * bs->spacing, comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "bodies %" PetscInt_FMT " and %" PetscInt_FMT " overlap by %g m at the start (more than half the surface spacing %g m): place them apart or touching (-body%" PetscInt_FMT "_position, -body%" PetscInt_FMT "_position)", a, b,
+                 (double)depth, (double)bs->spacing, a, b);
+    }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, PetscInt layers, PetscBool has_fluid, const PetscReal g[3], MPI_Comm comm)
 {
   PetscFunctionBeginUser;
@@ -164,6 +198,7 @@ PetscErrorCode SphBodiesSetUp(SphBodies *bs, const SphFluid *fl, PetscReal dp, P
     }
     PetscCall(PetscFree(xs));
   }
+  PetscCall(CheckStartOverlap(bs, comm));
   PetscFunctionReturn(0);
 }
 
