@@ -17,8 +17,9 @@ typedef struct {
   PetscReal ekin, epot;     /* J; epot = -sum m g.x over fluid particles */
   PetscReal mass;           /* kg, fluid (not in the CSV) */
   PetscReal vmax;           /* m/s, fluid */
-  PetscReal rhomin, rhomax; /* kg/m^3, fluid */
+  PetscReal rhomin, rhomax; /* kg/m^3, fluid; nan when there is no water (nfluid = 0) */
   PetscInt  nparticles;     /* global */
+  PetscInt  nfluid;         /* global fluid particles (not in the CSV) */
   PetscInt  step;
 } SphDiagnostics;
 

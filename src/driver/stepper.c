@@ -3,6 +3,7 @@
 #include <sphdem/stepper.h>
 #include <sphdem/log.h>
 #include <sphdem/options.h>
+#include <math.h>
 
 PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
 {
@@ -15,7 +16,7 @@ PetscErrorCode SphStepperSetFromOptions(SphStepper *st, MPI_Comm comm)
   PetscCall(SphOptionsReal("-ts_contact_steps", "Steps per contact duration of the stiffest body contact: dt <= t_contact / steps [-]", "SphStepperSetFromOptions", st->contact_steps, &st->contact_steps, NULL));
   PetscCall(SphOptionsReal("-ts_guard_density", "Guard: stop when a fluid density leaves rho0 (1 +- this) [-]", "SphStepperSetFromOptions", st->guard_density, &st->guard_density, NULL));
   PetscCall(SphOptionsReal("-ts_guard_speed", "Guard: stop when a fluid particle or a body moves faster than this times c0 [-] (also the range of the fixed-point XSPH correction, doc/equations.md)", "SphStepperSetFromOptions", st->guard_speed,
-                             &st->guard_speed, NULL));
+                           &st->guard_speed, NULL));
   PetscOptionsEnd();
   PetscCheck(st->contact_steps >= 4, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_contact_steps must be >= 4 (a contact needs several steps to be resolved), got %g", (double)st->contact_steps);
   PetscCheck(st->guard_density > 0 && st->guard_density < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ts_guard_density must be in (0, 1), got %g", (double)st->guard_density);
@@ -217,7 +218,7 @@ static PetscErrorCode Corrector(SphStepper *st, SphTS *ts, SphFields *f, PetscRe
 static PetscErrorCode Diagnostics(SphStepper *st, SphTS *ts, const SphFields *f, SphDiagnostics *dg)
 {
   const PetscReal *g    = st->fluid->g;
-  PetscReal        s[4] = {0, 0, 0, 0}, S[4], mx[3] = {0, -PETSC_MAX_REAL, -PETSC_MAX_REAL}, MX[3];
+  PetscReal        s[5] = {0, 0, 0, 0, 0}, S[5], mx[3] = {0, -PETSC_MAX_REAL, -PETSC_MAX_REAL}, MX[3];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_Diagnostics, 0, 0, 0, 0));
@@ -228,12 +229,13 @@ static PetscErrorCode Diagnostics(SphStepper *st, SphTS *ts, const SphFields *f,
     s[0] += 0.5 * f->m[i] * v2;
     s[1] -= f->m[i] * (g[0] * x[0] + g[1] * x[1] + g[2] * x[2]);
     s[3] += f->m[i];
+    s[4] += 1;
     mx[0] = PetscMax(mx[0], v2);
     mx[1] = PetscMax(mx[1], f->rho[i]);
     mx[2] = PetscMax(mx[2], -f->rho[i]);
   }
   s[2] = (PetscReal)f->n;
-  PetscCall(MPIU_Allreduce(s, S, 4, MPIU_REAL, MPI_SUM, st->comm));
+  PetscCall(MPIU_Allreduce(s, S, 5, MPIU_REAL, MPI_SUM, st->comm));
   PetscCall(MPIU_Allreduce(mx, MX, 3, MPIU_REAL, MPI_MAX, st->comm));
   dg->time       = ts->t;
   dg->dt         = ts->dt;
@@ -243,8 +245,11 @@ static PetscErrorCode Diagnostics(SphStepper *st, SphTS *ts, const SphFields *f,
   dg->mass       = S[3];
   dg->nparticles = (PetscInt)S[2];
   dg->vmax       = PetscSqrtReal(MX[0]);
-  dg->rhomax     = MX[1];
-  dg->rhomin     = -MX[2];
+  /* no water particle anywhere (none in the scene, or all gone): no density range, rather than the
+     reduction's start values +-PETSC_MAX_REAL */
+  dg->nfluid = (PetscInt)S[4];
+  dg->rhomax = dg->nfluid ? MX[1] : (PetscReal)NAN;
+  dg->rhomin = dg->nfluid ? -MX[2] : (PetscReal)NAN;
   PetscCall(PetscLogEventEnd(SPH_Diagnostics, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -262,9 +267,10 @@ static PetscErrorCode Monitor(SphStepper *st, SphTS *ts, const SphFields *f)
   /* from this run's own progress (a restart starts at t0, step0) */
   if (ts->t > ts->t0) left = el * (ts->max_time - ts->t) / (ts->t - ts->t0);
   if (ts->max_steps < PETSC_MAX_INT && ts->step > ts->step0) left = PetscMin(left, el * (ts->max_steps - ts->step) / (ts->step - ts->step0));
-  if (st->has_fluid)
+  if (st->has_fluid && dg.nfluid)
     PetscCall(PetscPrintf(st->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  vmax %.3f m/s  rho [%.2f, %.2f]  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, (double)dg.vmax,
                           (double)dg.rhomin, (double)dg.rhomax, el, left));
+  else if (st->has_fluid) PetscCall(PetscPrintf(st->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  (no water left)  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, el, left));
   else PetscCall(PetscPrintf(st->comm, "step %6" PetscInt_FMT "  t %.5f s  dt %.3e s  N %" PetscInt_FMT "  (no water)  wall %.1f s  left %.1f s\n", ts->step, (double)ts->t, (double)ts->dt, dg.nparticles, el, left));
   for (PetscInt k = 0; k < PetscMin(st->bodies->n, 4); k++) {
     const SphBody *b = &st->bodies->b[k];

@@ -455,6 +455,9 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid 
     PetscCall(SphParticlesRestoreFields(ps, &em.f));
   }
   PetscCheck(em.id > 0, ps->comm, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");
+  /* every rank enumerates every point, so the counts are global and the same everywhere */
+  PetscCheck(!sc->nfluid || sc->nfluid_particles > 0, ps->comm, PETSC_ERR_ARG_WRONG,
+             "-fluid_boxes: the %" PetscInt_FMT " water block(s) hold no particle at dp = %g m (inside obstacles, bodies or walls, or thinner than dp): check the boxes against -dp", sc->nfluid, (double)sc->dp);
   PetscCheck(em.id < PETSC_MAX_INT, ps->comm, PETSC_ERR_ARG_OUTOFRANGE, "%lld particles exceed this PETSc's 32-bit indices", (long long)em.id);
   PetscFunctionReturn(0);
 }
