@@ -5,7 +5,8 @@
 #   scene_ranks_agree*       one dam break on 1, 2 and 3 ranks, matched by id to round-off
 #   scene_hydrostatic_coarse the paper's tank at dp = 0.01 m: particles kept, at rest, rho0 g (H - z)
 #   scene_output_readback    HDF5 / XDMF / CSV of a tiny 2-rank run against the scene's counts
-#   scene_bad_*              bad options: non-zero exit with a message naming the option, no hang
+#   scene_bad_*              bad input (label badinput, also badinput.cmake): exit 1 on every rank
+#                            with a message naming the option, no hang
 #   scene_help*              -help exits 0 and lists the main options with their units
 set(SPHDEM_SCENES ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
 set(SPHDEM_SCENE_OUT ${CMAKE_CURRENT_BINARY_DIR})
@@ -122,12 +123,26 @@ sphdem_output_case(output_double RUN -out_precision double CHECK --double)
 sphdem_output_case(output_compress RUN -out_compress 6 CHECK --compress 6 --compare ${ro_dir} REQUIRES scene_output_readback)
 
 # ---------------------------------------------------------------------------------------------------
-# bad options, each on 2 ranks over the tiny tank: check_fails.py requires a non-zero exit within 50 s
-# and a line matching the regular expression; ctest's TIMEOUT 60 is the backstop for a hang.
+# bad options, each on 2 ranks over the tiny tank, label badinput (ctest -L badinput runs them all):
+# check_fails.py requires, within 50 s (a rank left waiting is a failure; ctest's TIMEOUT 60 is the
+# backstop), the exit status of an error found while setting up, 1 (doc/usage.md, "Exit
+# behaviour"), and a line matching the regular expression from each of the 2 ranks.
+# sphdem_scene_bad(name regex [STATUS s] [ANY_RANK] [sphdem options]): STATUS abort for bad input
+# found only once the run has started (the first step's stability limit, a contact), which ends
+# through MPI_Abort with the PETSc error code; ANY_RANK where the message comes from PETSc itself,
+# printed by rank 0 only (an -options_file that cannot be read).
 function(sphdem_scene_bad name regex)
-  add_test(NAME scene_bad_${name} COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py "--expect=${regex}" --
-           ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> ${ARGN})
-  set_tests_properties(scene_bad_${name} PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60)
+  cmake_parse_arguments(PARSE_ARGV 2 bad "ANY_RANK" "STATUS" "")
+  if(NOT DEFINED bad_STATUS)
+    set(bad_STATUS 1)
+  endif()
+  set(ranks --ranks 2)
+  if(bad_ANY_RANK)
+    set(ranks "")
+  endif()
+  add_test(NAME scene_bad_${name} COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py --status ${bad_STATUS} ${ranks} "--expect=${regex}" --
+           ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> ${bad_UNPARSED_ARGUMENTS})
+  set_tests_properties(scene_bad_${name} PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60 LABELS badinput)
 endfunction()
 set(tiny -options_file ${SPHDEM_SCENES}/tiny_tank.opts -out_none)
 sphdem_scene_bad(mistyped_option "unknown or unused option.*-ts_max_tme" ${tiny} -ts_max_tme 1)
@@ -142,7 +157,7 @@ sphdem_scene_bad(cfl_range "-ts_cfl must be in" ${tiny} -ts_cfl 2)
 sphdem_scene_bad(hfac_range "-sph_hfac must be in" ${tiny} -sph_hfac 10)
 sphdem_scene_bad(body_repulsion_range "-sph_body_repulsion must be in \\[0, 10\\], got -1" ${tiny} -sph_body_repulsion -1)
 sphdem_scene_bad(fluid_outside_tank "-fluid_boxes: box 0 reaches outside the tank" ${tiny} -fluid_boxes 0,0,0,0.06,0.04,0.03)
-sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts"
+sphdem_scene_bad(options_file_missing "Unable to open options file .*no_such_scene.opts" ANY_RANK
                  -options_file ${SPHDEM_SCENES}/no_such_scene.opts)
 
 # ---------------------------------------------------------------------------------------------------

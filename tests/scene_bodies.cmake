@@ -119,7 +119,7 @@ sphdem_scene_bad(effect_no_wall "Option -sph_wall_repulsion was given, but this 
 sphdem_scene_bad(wall_repulsion_range "-sph_wall_repulsion must be in \\[0, 10\\], got 20" ${tiny} -sph_wall_repulsion 20)
 sphdem_scene_bad(effect_no_body "Option -wall_friction was given, but this scene has nothing for it to act on: it needs bodies" ${tiny} -wall_friction 0.3)
 sphdem_scene_bad(body_mistyped "unknown or unused option.*-body0_frction" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_frction 0.1)
-sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
+sphdem_scene_bad(body_dt_contact "-ts_dt .* above the stability limit .*contact duration" STATUS abort ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -body0_position 0.01,0.01,0.035)
 
 # Only the effects a scene calls for run: check_log_events.py reads each PETSc log event's call
 # count from -log_view (an unregistered event name is an error), so it sees which physics ran. Water
@@ -151,6 +151,6 @@ set_tests_properties(effects_water_only effects_water_only_paper effects_wall_re
 sphdem_scene_bad(contact_bodies_one_body "-contact_bodies.*two or more bodies" ${tiny} -body_count 1 -body0_radius 0.005 -body0_density 500 -contact_bodies spheres)
 # The same flush stack with the paper's sphere pairs: the coincident surface spheres give no normal,
 # an error that says why and what to do, on every rank.
-sphdem_scene_bad(stack_flush_spheres "placed flush.*-contact_bodies surface" -options_file ${SPHDEM_SCENES}/stability_stack.opts -contact_bodies spheres -out_none -ts_max_steps 5)
+sphdem_scene_bad(stack_flush_spheres "placed flush.*-contact_bodies surface" STATUS abort -options_file ${SPHDEM_SCENES}/stability_stack.opts -contact_bodies spheres -out_none -ts_max_steps 5)
 # A geometry option the body's shape does not use is refused, naming it.
 sphdem_scene_bad(body_shape_option "-body0_size was given, but a mesh body does not use it" -options_file ${SPHDEM_SCENES}/bodies_submerged.opts -body0_shape mesh -body0_stl ${CMAKE_CURRENT_SOURCE_DIR}/data/box_ascii.stl -out_none)

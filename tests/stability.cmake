@@ -22,9 +22,10 @@ add_test(NAME stability_guard COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DI
          "--expect=failed the guard at step 1, t = 0.00025 s; first: particle [0-9]+, density .* outside rho0" --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> ${tiny} -ts_guard_density 0.0005 -out_dir ${SPHDEM_SCENE_OUT}/stability_guard)
 add_test(NAME stability_dt_refused COMMAND ${SPHDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fails.py
-         "--expect=-ts_dt 0.5 s is above the stability limit" --
+         --status abort --ranks 2 "--expect=-ts_dt 0.5 s is above the stability limit" --
          ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:sphdem> ${tiny} -out_none -ts_dt 0.5)
 set_tests_properties(stability_guard stability_dt_refused PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60 LABELS stability)
+set_tests_properties(stability_dt_refused PROPERTIES LABELS "stability;badinput")
 
 # Twenty spheres thrown together into a box on 2 ranks (no water, 0.6 s): every state finite, none
 # into a wall by more than R/2 or into another (centres at least 1.5 R apart), no energy created.

@@ -37,7 +37,16 @@ int main(int argc, char **argv)
       argc--;
       break;
     }
-  PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  ierr = PetscInitialize(&argc, &argv, NULL, help);
+  if (ierr) {
+    /* bad input found before PETSc is usable (an -options_file that cannot be read): exit status 1
+       as for any set-up error; aborting, since PETSc cannot be finalized and no rank may be left
+       waiting */
+    int mpi = 0;
+    (void)MPI_Initialized(&mpi);
+    if (mpi) MPI_Abort(MPI_COMM_WORLD, 1);
+    return 1;
+  }
   /* after PetscInitialize, so that ours and not PETSc's handles the stop signals (stopsignal.h) */
   PetscCall(SphStopSignalInstall());
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-sph_error_traceback", &traceback, NULL));
