@@ -48,6 +48,7 @@ set(SPHDEM_TEST_CMAKE
   scene.cmake
   scene_bodies.cmake
   scene_restart.cmake
+  badinput.cmake
   scene_signal.cmake
   stability.cmake
   unit.cmake
