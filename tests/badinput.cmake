@@ -96,3 +96,14 @@ add_test(NAME scene_no_water_diagnostics COMMAND ${SPHDEM_PYTHON} -c
          "import csv, math, sys; r = list(csv.DictReader(open(sys.argv[1]))); ok = r and all(math.isnan(float(x['rhomin'])) and math.isnan(float(x['rhomax'])) for x in r); sys.exit(0 if ok else 'density range without water: ' + str(r))"
          ${nw_dir}/diagnostics.csv)
 set_tests_properties(scene_no_water_diagnostics PROPERTIES FIXTURES_REQUIRED scene_no_water TIMEOUT 60)
+
+# An error raised on one rank alone, with the others waiting in a collective, still ends within
+# seconds with status 1 (sphdem's main aborts after SphErrorOnAllRanks); raised on every rank, the
+# ranks finish together, each with status 1.
+add_executable(test_error_agree test_error_agree.c)
+target_link_libraries(test_error_agree PRIVATE sphdemlib)
+add_test(NAME badinput_error_one_rank COMMAND ${SPHDEM_CHECK_FAILS} --timeout 30 --status 1 "--expect=\\[1\\] test error: not every rank failed, aborting" --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:test_error_agree> -test_fail one)
+add_test(NAME badinput_error_all_ranks COMMAND ${SPHDEM_CHECK_FAILS} --timeout 30 --status 1 --ranks 2 "--expect=test error: every rank failed, finishing together" --
+         ${SPHDEM_MPIEXEC} -n 2 $<TARGET_FILE:test_error_agree> -test_fail all)
+set_tests_properties(badinput_error_one_rank badinput_error_all_ranks PROPERTIES ENVIRONMENT "${SPHDEM_TEST_ENV}" PROCESSORS 2 TIMEOUT 60 LABELS badinput)

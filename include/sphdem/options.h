@@ -31,4 +31,11 @@ PETSC_EXTERN PetscErrorCode SphOptionsRealArray_Private(PetscOptionItems *, cons
    is left waiting in a later collective. Collective; msg is only read where bad is true. */
 PETSC_EXTERN PetscErrorCode SphCheckCollective(MPI_Comm comm, PetscBool bad, PetscErrorCode code, const char msg[]);
 #define SPH_CHECK_MSG_LEN 1024
+
+/* After an error in the set-up, before finishing: did every rank of errcomm (a communicator kept for
+   this alone, so that it cannot meet another collective) fail too? Each failing rank enters a
+   non-blocking barrier and waits at most wait_s seconds for the others: true (1) when all arrived,
+   and PETSc can be finalized on every rank; false (0) when the error was one rank's own and the
+   others are waiting elsewhere, which only an abort ends. Plain MPI, no PETSc error handling. */
+PETSC_EXTERN int SphErrorOnAllRanks(MPI_Comm errcomm, double wait_s);
 #endif

@@ -1,8 +1,10 @@
+#define _POSIX_C_SOURCE 200809L /* nanosleep under -std=c11 */
 #include <sphdem/options.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 PetscErrorCode SphOptionsCheckBool(MPI_Comm comm, const char name[])
 {
@@ -110,4 +112,19 @@ PetscErrorCode SphCheckCollective(MPI_Comm comm, PetscBool bad, PetscErrorCode c
   PetscCallMPI(MPI_Bcast(buf, (PetscMPIInt)sizeof(buf), MPI_CHAR, first, comm));
   if (size > 1) SETERRQ(comm, code, "%s (found on rank %d)", buf, first);
   SETERRQ(comm, code, "%s", buf);
+}
+
+int SphErrorOnAllRanks(MPI_Comm errcomm, double wait_s)
+{
+  MPI_Request           req;
+  int                   done = 0;
+  const double          t0   = MPI_Wtime();
+  const struct timespec ms   = {0, 1000000};
+
+  if (MPI_Ibarrier(errcomm, &req) != MPI_SUCCESS) return 0;
+  while (!done && MPI_Wtime() - t0 < wait_s) {
+    if (MPI_Test(&req, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS) return 0;
+    if (!done) (void)nanosleep(&ms, NULL);
+  }
+  return done;
 }

@@ -10,6 +10,10 @@ static const char help[] = "sphdem: weakly compressible SPH for free-surface wat
 
 /* Errors read as one message per rank, naming what was wrong and where it was found, without
    PETSc's configure banner (set -sph_error_traceback for PETSc's full traceback). */
+/* How long the ranks that failed in the set-up wait for each other before deciding that the error
+   was one rank's own [s]: they raise it within milliseconds of each other. */
+#define SPH_ERROR_AGREE_S 10.0
+
 static PetscErrorCode SphErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
 {
   PetscMPIInt rank = 0;
@@ -28,6 +32,7 @@ int main(int argc, char **argv)
   PetscErrorCode ierr;
   int            running = 0, version = 0, status;
   PetscBool      traceback = PETSC_FALSE;
+  MPI_Comm       errcomm;
 
   /* -version: ours, without PETSc's banner (PetscInitialize would print it and go on) */
   for (int i = 1; i < argc; i++)
@@ -59,6 +64,7 @@ int main(int argc, char **argv)
     return 0;
   }
   if (!traceback) PetscCall(PetscPushErrorHandler(SphErrorHandler, NULL));
+  PetscCallMPI(MPI_Comm_dup(PETSC_COMM_WORLD, &errcomm));
   ierr = SphSimCreate(PETSC_COMM_WORLD, &sim);
   if (!ierr) ierr = SphSimSetUp(&sim);
   if (!ierr) {
@@ -66,12 +72,20 @@ int main(int argc, char **argv)
     ierr    = SphSimRun(&sim);
   }
   if (ierr) {
-    /* Set-up errors are raised identically on every rank, so all ranks can finish together; an
-       error in the run may be on one rank only, and the others must not be left waiting. */
+    /* Set-up errors are raised identically on every rank (a check only one rank can make goes
+       through SphCheckCollective), so all ranks can finish together; should one still be raised on
+       one rank alone, the others wait in their next collective, and an abort (status 1, as any
+       set-up error) ends them. An error in the run may be on one rank only: abort at once. */
     if (running) MPI_Abort(PETSC_COMM_WORLD, (int)ierr);
+    if (!SphErrorOnAllRanks(errcomm, SPH_ERROR_AGREE_S)) {
+      fprintf(stderr, "sphdem: the error above was raised on this rank only; ending every rank\n");
+      MPI_Abort(PETSC_COMM_WORLD, 1);
+    }
+    (void)MPI_Comm_free(&errcomm);
     (void)PetscFinalize();
     return 1;
   }
+  PetscCallMPI(MPI_Comm_free(&errcomm));
   status = SphSimExitStatus(&sim);
   PetscCall(SphSimDestroy(&sim));
   PetscCall(PetscFinalize());
