@@ -43,10 +43,10 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, const SphScheme *sc, MP
                              "Extrapolated body boundaries: include the linear and angular acceleration of the last evaluation in (g - a_b) (default: only the centripetal part; the lagged term destabilises light bodies)", "SphBoundarySetFromOptions",
                              b->body_accel, &b->body_accel, NULL));
   PetscCall(SphOptionsReal("-sph_body_repulsion",
-                             "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off",
-                             "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
+                           "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off",
+                           "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
   PetscCall(SphOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the solid boxes of the tank's walls and the obstacles [-]; 0 turns it off (default: the walls' rule's, 0.1 extrapolated, 0 dynamic)",
-                             "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
+                           "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
   PetscOptionsEnd();
   b->walls  = (const SphBoundaryRuleOps *)Rules.entry[walls];
   b->bodies = (const SphBoundaryRuleOps *)Rules.entry[bodies];
