@@ -49,6 +49,7 @@ set(SPHDEM_TEST_CMAKE
   scene_bodies.cmake
   scene_probes.cmake
   scene_restart.cmake
+  badinput.cmake
   scene_signal.cmake
   stability.cmake
   unit.cmake

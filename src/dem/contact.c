@@ -2,6 +2,7 @@
 #include <sphdem/vec3.h>
 #include <sphdem/log.h>
 #include <stdlib.h>
+#include <sphdem/options.h>
 
 const char *const SphContactDampings[] = {"restitution", "eq13", "SphContactDamping", "SPH_CONTACT_DAMPING_", NULL};
 
@@ -291,9 +292,9 @@ PetscErrorCode SphContactSetFromOptions(SphContact *c, MPI_Comm comm)
   PetscOptionsBegin(comm, NULL, "Contact (DEM) options", NULL);
   PetscCall(
       PetscOptionsEnum("-contact_damping", "Normal damping: restitution (the clipped law rebounds at e) or eq13 (the paper's eq. 13 as printed)", "SphContactSetFromOptions", SphContactDampings, (PetscEnum)c->damping, (PetscEnum *)&c->damping, NULL));
-  PetscCall(PetscOptionsReal("-wall_kn", "Body-wall normal stiffness kn [N/m] (default: each body's own)", "SphContactSetFromOptions", c->wall_kn, &c->wall_kn, &set_kn));
-  PetscCall(PetscOptionsReal("-wall_restitution", "Body-wall restitution coefficient, in (0, 1] (default: each body's own)", "SphContactSetFromOptions", c->wall_e, &c->wall_e, &set_e));
-  PetscCall(PetscOptionsReal("-wall_friction", "Body-wall friction coefficient, >= 0 (default: each body's own)", "SphContactSetFromOptions", c->wall_mu, &c->wall_mu, &set_mu));
+  PetscCall(SphOptionsReal("-wall_kn", "Body-wall normal stiffness kn [N/m] (default: each body's own)", "SphContactSetFromOptions", c->wall_kn, &c->wall_kn, &set_kn));
+  PetscCall(SphOptionsReal("-wall_restitution", "Body-wall restitution coefficient, in (0, 1] (default: each body's own)", "SphContactSetFromOptions", c->wall_e, &c->wall_e, &set_e));
+  PetscCall(SphOptionsReal("-wall_friction", "Body-wall friction coefficient, >= 0 (default: each body's own)", "SphContactSetFromOptions", c->wall_mu, &c->wall_mu, &set_mu));
   PetscOptionsEnd();
   PetscCheck(!set_kn || (c->wall_kn > 0 && PetscIsNormalReal(c->wall_kn)), comm, PETSC_ERR_ARG_OUTOFRANGE, "-wall_kn must be positive [N/m], got %g", (double)c->wall_kn);
   PetscCheck(!set_e || (c->wall_e > 0 && c->wall_e <= 1), comm, PETSC_ERR_ARG_OUTOFRANGE, "-wall_restitution must be in (0, 1], got %g", (double)c->wall_e);
@@ -572,10 +573,10 @@ PetscErrorCode SphContactHistoryCheckpointLoad(SphContactHistory *hist, SphCheck
   PetscReal  *xi;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5DatasetRows(cf->fid, "contact_key", 1, &nh, cf->fname));
+  PetscCall(SphH5DatasetRows(cf->comm, cf->fid, "contact_key", 1, &nh, cf->fname));
   PetscCall(PetscMalloc2(nh + 1, &key, 3 * nh + 3, &xi));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "contact_key", H5T_NATIVE_INT64, 1, 0, nh, key, cf->fname));
-  PetscCall(SphH5ReadDataset(cf->fid, cf->dxpl, "contact_xi", H5T_NATIVE_DOUBLE, 3, 0, nh, xi, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "contact_key", H5T_NATIVE_INT64, 1, 0, nh, key, cf->fname));
+  PetscCall(SphH5ReadDataset(cf->comm, cf->fid, cf->dxpl, "contact_xi", H5T_NATIVE_DOUBLE, 3, 0, nh, xi, cf->fname));
   PetscCall(SphContactHistoryBeginEvaluation(hist));
   for (hsize_t i = 0; i < nh; i++) PetscCall(SphContactHistorySet(hist, key[i], xi + 3 * i));
   PetscCall(SphContactHistoryCommit(hist));

@@ -2,6 +2,7 @@
    the owning ranks, reduced once per sample and written by rank 0: CSV rows as they come, and the
    same rows appended to probes.h5 at each flush. */
 #include <sphdem/probes.h>
+#include <sphdem/options.h>
 #include <sphdem/log.h>
 #include <sphdem/vec3.h>
 #include <hdf5.h>
@@ -19,7 +20,7 @@ static PetscErrorCode ReadPoints(PetscOptionItems *PetscOptionsObject, MPI_Comm 
 
   PetscFunctionBeginUser;
   *npt = 0;
-  PetscCall(PetscOptionsRealArray(name, help, "SphProbesSetFromOptions", v, &n, &set));
+  PetscCall(SphOptionsRealArray(name, help, "SphProbesSetFromOptions", v, &n, &set));
   if (!set) PetscFunctionReturn(0);
   PetscCheck(n > 0 && n % dim == 0, comm, PETSC_ERR_ARG_SIZ, "%s expects %d numbers per point (%s in m), got %" PetscInt_FMT " numbers", name, dim, dim == 2 ? "x,y" : "x,y,z", n);
   PetscCheck(n <= dim * SPH_PROBES_MAX, comm, PETSC_ERR_ARG_SIZ, "%s: at most %d points", name, SPH_PROBES_MAX);
@@ -42,8 +43,8 @@ PetscErrorCode SphProbesSetFromOptions(SphProbes *p, MPI_Comm comm)
   PetscCall(ReadPoints(PetscOptionsObject, comm, "-probes", "Pressure and velocity probes in the water: x,y,z per probe [m]; probes.csv: p [Pa], u, v, w [m/s], kernel sum [-]", 3, p->probe, &p->nprobe));
   PetscCall(ReadPoints(PetscOptionsObject, comm, "-wall_probes", "Pressure probes on the tank walls and obstacles, from their boundary particles: x,y,z per probe [m]; wall_probes.csv: p [Pa], kernel sum [-]", 3, p->wprobe, &p->nwprobe));
   PetscCall(PetscOptionsBool("-wall_forces", "Write wall_forces.csv: force [N] and moment [N m] of the water on each tank wall and obstacle", "SphProbesSetFromOptions", p->wall_forces, &p->wall_forces, NULL));
-  PetscCall(PetscOptionsRealArray("-wall_forces_point", "Point the moments of -wall_forces are taken about, x,y,z [m] (default 0,0,0)", "SphProbesSetFromOptions", p->xo, &n, &set));
-  PetscCall(PetscOptionsReal("-probe_interval", "Simulated time between probe samples [s] (0: every step)", "SphProbesSetFromOptions", p->interval, &p->interval, NULL));
+  PetscCall(SphOptionsRealArray("-wall_forces_point", "Point the moments of -wall_forces are taken about, x,y,z [m] (default 0,0,0)", "SphProbesSetFromOptions", p->xo, &n, &set));
+  PetscCall(SphOptionsReal("-probe_interval", "Simulated time between probe samples [s] (0: every step)", "SphProbesSetFromOptions", p->interval, &p->interval, NULL));
   PetscOptionsEnd();
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-wall_forces_point expects 3 numbers (x,y,z in m), got %" PetscInt_FMT, n);
   PetscCheck(!set || p->wall_forces, comm, PETSC_ERR_ARG_INCOMP, "-wall_forces_point was given without -wall_forces");

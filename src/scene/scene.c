@@ -1,5 +1,6 @@
 #include <sphdem/scene.h>
 #include <sphdem/domain.h>
+#include <sphdem/options.h>
 
 static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm comm, const char *name, const char *help, PetscReal *boxes, PetscInt *nbox)
 {
@@ -8,7 +9,7 @@ static PetscErrorCode ReadBoxes(PetscOptionItems *PetscOptionsObject, MPI_Comm c
 
   PetscFunctionBeginUser;
   *nbox = 0;
-  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", boxes, &n, &set));
+  PetscCall(SphOptionsRealArray(name, help, "SphSceneSetFromOptions", boxes, &n, &set));
   if (!set) PetscFunctionReturn(0);
   PetscCheck(n > 0 && n % 6 == 0, comm, PETSC_ERR_ARG_SIZ, "%s expects 6 numbers per box (x0,y0,z0,x1,y1,z1 in m), got %" PetscInt_FMT " numbers (at most %d boxes)", name, n, SPH_MAX_BOXES);
   *nbox = n / 6;
@@ -23,8 +24,30 @@ static PetscErrorCode ReadVec3(PetscOptionItems *PetscOptionsObject, MPI_Comm co
   PetscInt n = 3;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsRealArray(name, help, "SphSceneSetFromOptions", v, &n, set));
+  PetscCall(SphOptionsRealArray(name, help, "SphSceneSetFromOptions", v, &n, set));
   PetscCheck(!*set || n == 3, comm, PETSC_ERR_ARG_SIZ, "%s expects 3 numbers (x,y,z), got %" PetscInt_FMT, name, n);
+  PetscFunctionReturn(0);
+}
+
+/* A box's lattice must be indexable: its corners within 2^30 dp of the anchor (so that i and i + 1
+   fit a PetscInt) and fewer points in all than particles can be counted; an unchecked box of 1e12 m
+   overflowed the lattice range and its loops never ended. b < 0: the tank. */
+static PetscErrorCode CheckLattice(const SphScene *sc, MPI_Comm comm, const char *name, PetscInt b, const PetscReal *B)
+{
+  const PetscReal lim       = 1073741824.0;
+  PetscReal       total     = 1;
+  char            which[32] = "";
+
+  PetscFunctionBeginUser;
+  if (b >= 0) PetscCall(PetscSNPrintf(which, sizeof(which), ": box %" PetscInt_FMT, b));
+  for (int d = 0; d < 3; d++) {
+    const PetscReal r0 = (B[d] - sc->anchor[d]) / sc->dp, r1 = (B[3 + d] - sc->anchor[d]) / sc->dp;
+    PetscCheck(PetscAbsReal(r0) < lim && PetscAbsReal(r1) < lim, comm, PETSC_ERR_ARG_OUTOFRANGE, "%s%s reaches %.4g dp from the lattice's origin in %c, more than the %.4g a lattice index can count: use a larger -dp or smaller boxes", name, which,
+               (double)PetscMax(PetscAbsReal(r0), PetscAbsReal(r1)), "xyz"[d], (double)lim);
+    total *= PetscMax(1.0, r1 - r0);
+  }
+  PetscCheck(total < PETSC_MAX_INT, comm, PETSC_ERR_ARG_OUTOFRANGE, "%s%s holds %.4g lattice points at dp = %g m, more than the %d particles this build can index: use a larger -dp or smaller boxes", name, which, (double)total, (double)sc->dp,
+             PETSC_MAX_INT);
   PetscFunctionReturn(0);
 }
 
@@ -38,11 +61,11 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
   sc->layers = 0;
   sc->g[2]   = -9.81;
   PetscOptionsBegin(comm, NULL, "Scene options", NULL);
-  PetscCall(PetscOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
+  PetscCall(SphOptionsReal("-dp", "Particle spacing [m]", "SphSceneSetFromOptions", sc->dp, &sc->dp, NULL));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_size", "Open-top box tank, inner size Lx,Ly,Lz [m] (no tank if not given)", sc->tank_size, &sc->has_tank));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-tank_origin", "Inner lower corner of the tank [m] (default 0,0,0)", sc->tank_origin, &set));
   PetscCheck(!set || sc->has_tank, comm, PETSC_ERR_ARG_WRONG, "-tank_origin given without -tank_size");
-  PetscCall(PetscOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-] (default 0: enough to fill the kernel support of the fluid next to a wall)", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
+  PetscCall(SphOptionsInt("-boundary_layers", "Layers of dynamic boundary particles in walls and obstacles [-] (default 0: enough to fill the kernel support of the fluid next to a wall)", "SphSceneSetFromOptions", sc->layers, &sc->layers, NULL));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-fluid_boxes", "Water blocks at rest: x0,y0,z0,x1,y1,z1 per block [m]", sc->fluid, &sc->nfluid));
   PetscCall(ReadBoxes(PetscOptionsObject, comm, "-obstacle_boxes", "Fixed solid boxes made of boundary particles: x0,y0,z0,x1,y1,z1 per box [m]", sc->obstacle, &sc->nobstacle));
   PetscCall(ReadVec3(PetscOptionsObject, comm, "-gravity", "Gravity gx,gy,gz [m/s^2] (default 0,0,-9.81)", sc->g, &set));
@@ -71,6 +94,17 @@ PetscErrorCode SphSceneSetFromOptions(SphScene *sc, MPI_Comm comm)
     }
   }
   for (int d = 0; d < 3; d++) sc->anchor[d] = sc->has_tank ? sc->tank_origin[d] : (sc->nfluid ? sc->fluid[d] : sc->obstacle[d]);
+  /* lattice indices are PetscInt, counted from the anchor: every box must fit before the loops run */
+  if (sc->has_tank) {
+    PetscReal B[6];
+    for (int d = 0; d < 3; d++) {
+      B[d]     = sc->tank_origin[d] - 8 * sc->dp; /* its walls: at most 8 layers */
+      B[3 + d] = sc->tank_origin[d] + sc->tank_size[d] + 8 * sc->dp;
+    }
+    PetscCall(CheckLattice(sc, comm, "-tank_size", -1, B));
+  }
+  for (PetscInt b = 0; b < sc->nfluid; b++) PetscCall(CheckLattice(sc, comm, "-fluid_boxes", b, &sc->fluid[6 * b]));
+  for (PetscInt b = 0; b < sc->nobstacle; b++) PetscCall(CheckLattice(sc, comm, "-obstacle_boxes", b, &sc->obstacle[6 * b]));
   /* With a tank, its walls stand on the faces the options give, whatever dp, and the water fills the
      whole columns of dp that fit inside: n = floor(L / dp) across x and y, centred, so the water and
      walls are as symmetric as the tank (laid from one corner, the water of a 150 mm tank at dp = 4 mm
@@ -203,6 +237,12 @@ PetscErrorCode SphSceneSetDomain(SphScene *sc, PetscReal support, MPI_Comm comm)
   /* A fluid particle dp/2 from a wall sees 2h - dp/2 into it: that many layers make its kernel whole,
      without which the wall pulls the water next to it into a circulation. */
   if (!sc->layers) sc->layers = PetscMax(1, (PetscInt)PetscCeilReal(support / sc->dp - 0.5 - 1e-9));
+  /* Narrower than h, the water between two walls (the bodies' walls are planes, any width holds them) is thinner than one smoothing length: no particle
+     in it has a kernel that is mostly water. */
+  if (sc->has_tank && sc->nfluid)
+    for (int d = 0; d < 3; d++)
+      PetscCheck(sc->tank_size[d] >= 0.5 * support, comm, PETSC_ERR_ARG_OUTOFRANGE, "-tank_size %g m in %c is narrower than the smoothing length h = %g m (half the kernel support 2h = %g m): use a wider tank, a smaller -dp or a smaller -sph_hfac",
+                 (double)sc->tank_size[d], "xyz"[d], (double)(0.5 * support), (double)support);
   if (sc->domain_lo[0] < sc->domain_hi[0]) PetscFunctionReturn(0); /* given by the user */
   for (int d = 0; d < 3; d++) {
     lo[d] = PETSC_MAX_REAL;
@@ -445,6 +485,9 @@ PetscErrorCode SphSceneGenerate(SphScene *sc, const SphFluid *fl, const SphGrid 
     PetscCall(SphParticlesRestoreFields(ps, &em.f));
   }
   PetscCheck(em.id > 0, ps->comm, PETSC_ERR_ARG_WRONG, "The scene produced no particles: check -dp against the box sizes");
+  /* every rank enumerates every point, so the counts are global and the same everywhere */
+  PetscCheck(!sc->nfluid || sc->nfluid_particles > 0, ps->comm, PETSC_ERR_ARG_WRONG,
+             "-fluid_boxes: the %" PetscInt_FMT " water block(s) hold no particle at dp = %g m (inside obstacles, bodies or walls, or thinner than dp): check the boxes against -dp", sc->nfluid, (double)sc->dp);
   PetscCheck(em.id < PETSC_MAX_INT, ps->comm, PETSC_ERR_ARG_OUTOFRANGE, "%lld particles exceed this PETSc's 32-bit indices", (long long)em.id);
   PetscFunctionReturn(0);
 }
@@ -491,7 +534,7 @@ PetscErrorCode SphSceneCheckpointLoad(SphScene *sc, SphCheckpointFile *cf)
   double dp;
 
   PetscFunctionBeginUser;
-  PetscCall(SphH5ReadAttribute(cf->fid, "dp", H5T_NATIVE_DOUBLE, &dp, cf->fname));
+  PetscCall(SphH5ReadAttribute(cf->comm, cf->fid, "dp", H5T_NATIVE_DOUBLE, &dp, cf->fname));
   PetscCheck(PetscAbsReal(dp - sc->dp) <= 1e-12 * dp, cf->comm, PETSC_ERR_ARG_INCOMP, "-ts_restart %s: the checkpoint has dp = %g m, the options -dp = %g m: restart with the run's own options", cf->fname, dp, (double)sc->dp);
   PetscFunctionReturn(0);
 }

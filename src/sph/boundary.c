@@ -48,11 +48,11 @@ PetscErrorCode SphBoundarySetFromOptions(SphBoundary *b, const SphScheme *sc, MP
                              "Velocity boundary particles show the water's viscous terms: own (the wall's, a body's rigid motion), noslip (mirrored through it from the water's at the ghost node: the water's velocity is the wall's at its surface) or "
                              "freeslip (no shear along the surface); the mirrors need a rule with ghost nodes (mdbc)",
                              "SphBoundarySetFromOptions", SphBoundaryVelocityTypes, (PetscEnum)b->velocity, (PetscEnum *)&b->velocity, NULL));
-  PetscCall(PetscOptionsReal("-sph_body_repulsion",
-                             "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off",
-                             "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
-  PetscCall(PetscOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the solid boxes of the tank's walls and the obstacles [-]; 0 turns it off (default: the walls' rule's, 0.1 extrapolated, 0 dynamic)",
-                             "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
+  PetscCall(SphOptionsReal("-sph_body_repulsion",
+                           "Strength beta of the short-range repulsion that keeps water out of bodies: beta c0^2/dp (1 - phi/r0)^2 per unit mass along the surface normal, phi the distance to the body surface, within r0 = dp/2 [-]; 0 turns it off",
+                           "SphBoundarySetFromOptions", b->repulsion, &b->repulsion, NULL));
+  PetscCall(SphOptionsReal("-sph_wall_repulsion", "Strength beta of the same repulsion from the solid boxes of the tank's walls and the obstacles [-]; 0 turns it off (default: the walls' rule's, 0.1 extrapolated, 0 dynamic)",
+                           "SphBoundarySetFromOptions", b->wall_repulsion, &b->wall_repulsion, &b->wall_repulsion_set));
   PetscOptionsEnd();
   b->walls  = (const SphBoundaryRuleOps *)Rules.entry[walls];
   b->bodies = (const SphBoundaryRuleOps *)Rules.entry[bodies];

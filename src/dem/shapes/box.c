@@ -1,5 +1,6 @@
 /* Body shape "box": edge lengths size[0..2] along body x, y, z, centred on the centre of mass. */
 #include <sphdem/bodydistance.h>
+#include <sphdem/options.h>
 
 PetscErrorCode SphBodySetBox(SphBody *b, const PetscReal size[3])
 {
@@ -20,7 +21,7 @@ static PetscErrorCode BoxSetFromOptions(SphBody *b, MPI_Comm comm, const char pr
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, prefix, "Rigid body: box", NULL);
-  PetscCall(PetscOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
+  PetscCall(SphOptionsRealArray("-size", "Box edge lengths along body x, y, z [m]", "SphBodySetFromOptions", size, &n, &set));
   PetscOptionsEnd();
   PetscCheck(!set || n == 3, comm, PETSC_ERR_ARG_SIZ, "-%ssize takes 3 values, got %" PetscInt_FMT, pre, n);
   PetscCheck(size[0] > 0 && size[1] > 0 && size[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%ssize must be three positive lengths for a box [m]", pre);
@@ -123,7 +124,7 @@ static PetscErrorCode BoxFill(const SphBody *b, PetscReal dp, PetscInt layers, P
     h[d]  = b->size[d] / N[d];
     lo[d] = -0.5 * b->size[d];
   }
-  PetscCall(PetscMalloc1(3 * (size_t)(N[0] * N[1] * N[2]) + 3, xb));
+  PetscCall(PetscMalloc1(3 * (size_t)N[0] * (size_t)N[1] * (size_t)N[2] + 3, xb)); /* sized in 64 bits; FillSample (bodies.c) bounds the count */
   for (PetscInt k = 0; k < N[2]; k++)
     for (PetscInt j = 0; j < N[1]; j++)
       for (PetscInt i = 0; i < N[0]; i++) {
