@@ -241,7 +241,7 @@ def dam_break(d, a):
     runup = max((float(far(f)[:, 2].max()) if len(far(f)) else lo[2]) for f in files)
     top0 = float(f0["position"][w0][:, 2].max())
     check("closest approach of the water to the far wall [dp] (the surge reached it)", gap / a.dp, -a.margin, 2.0)
-    check("highest water within a column width of the far wall / the column's first top (run-up)", (runup - lo[2]) / (top0 - lo[2]), 0.8, 1e9)
+    check("highest water within a column width of the far wall / the column's first top (run-up)", (runup - lo[2]) / (top0 - lo[2]), a.runup_min, 1e9)
     check("energy dissipated by the end / releasable energy", (E0 - E[-1]) / Erel, a.dissipated, 1.0)
     print(f"  (largest speed {dg['vmax'].max():.3f} m/s)")
     if a.dry_wall_p is not None:
@@ -575,6 +575,8 @@ def main():
     p.add_argument("--rho-lo", type=float, default=0.9, help="dam_break: lowest density / rho0")
     p.add_argument("--rho-hi", type=float, default=1.2, help="dam_break: highest density / rho0")
     p.add_argument("--energy-tol", type=float, default=0.01, help="dam_break: energy rise allowed / releasable energy")
+    p.add_argument("--runup-min", type=float, default=0.8,
+                   help="dam_break: the smallest run-up on the far wall, in the column's first heights, that shows the surge struck it")
     p.add_argument("--column-width", type=float, default=0.06, help="dam_break: the water column's width [m] (the run-up is measured within it of the far wall)")
     p.add_argument("--dissipated", type=float, default=0.2, help="dam_break: least energy dissipated by the end / releasable")
     p.add_argument("--dry-wall-p", type=float, help="dam_break: also check that the wall particles the water reached and left (dry at rho0 at the start, water within 2h later, none in the last file) hold at most this pressure / (rho0 g dp) there")

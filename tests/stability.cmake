@@ -68,7 +68,10 @@ sphdem_stability_check(tank_rest_check scene_stability_tank_rest ${stab} tank_re
 # thin run-up jet: without it (-sph_wall_repulsion 0) water goes 8 dp through the far wall.
 sphdem_scene_clean(stability_dam_break)
 sphdem_stability(dam_break 2 900)
-sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/np2 --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01)
+# The run-up only shows that the surge struck the far wall: at dp = 10 mm, 6 particles across the
+# column, the default scheme's artificial viscosity (alpha 0.03) damps it to 0.76 column heights
+# (0.83 with alpha 0.01), hence 0.7 here; the full-size run keeps 0.8.
+sphdem_stability_check(dam_break_check scene_stability_dam_break ${stab} dam_break ${sd}/scene_stability_dam_break/np2 --hi 0.18,0.05,0.16 --column-width 0.06 --dp 0.01 --runup-min 0.7)
 # The dynamic walls' continuity (eq. 4) integrates to their water neighbours' kernel sum, so a wall
 # particle the surge reached and left is back at rho0, if the water moves with the velocity in
 # eq. 4: with -sph_boundary_walls dynamic -sph_xsph_eps 0 the wall particles that started dry, had
