@@ -33,8 +33,8 @@ def main():
         sys.exit("check_fails.py: no command")
     print("command: " + " ".join(cmd))
     t0 = time.monotonic()
-    # a session of its own, so that a hang is ended for every rank, not only for mpiexec
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    # a process group of its own, so that a hang is ended for every rank, not only for mpiexec
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
     try:
         raw, _ = p.communicate(timeout=a.timeout)
     except subprocess.TimeoutExpired:

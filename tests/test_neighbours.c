@@ -59,17 +59,7 @@ int main(int argc, char **argv)
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &N, NULL));
 
-  PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  {
-    SphScheme sc;
-    PetscCall(SphSchemeSetFromOptions(&sc, comm));
-    PetscCall(SphFluidSetFromOptions(&fl, &sc, comm));
-  }
-  fl.nu    = 0;
-  fl.alpha = 0;
-  fl.eps   = 0.5;
-  fl.dd    = SPH_DIFFUSION_NONE;
-  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
+  PetscCall(TestFluidSetUp(comm, dp, g, 0.5, &fl));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
   PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));

@@ -44,17 +44,7 @@ int main(int argc, char **argv)
   comm = PETSC_COMM_WORLD;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCall(PetscMemzero(&fl, sizeof(fl)));
-  {
-    SphScheme sch;
-    PetscCall(SphSchemeSetFromOptions(&sch, comm));
-    PetscCall(SphFluidSetFromOptions(&fl, &sch, comm));
-  }
-  fl.nu    = 0;
-  fl.alpha = 0;
-  fl.eps   = 0;
-  fl.dd    = SPH_DIFFUSION_NONE;
-  PetscCall(SphFluidSetUp(&fl, dp, 0.3, g, PETSC_TRUE));
+  PetscCall(TestFluidSetUp(comm, dp, g, 0, &fl));
   PetscCall(TestSetUpModules(comm, &fl, lo, hi, &grid, &part, &halo, &dom, &ps));
   PetscCall(TestCreateRandomParticles(&ps, N, lo, hi));
   PetscCall(SphParticlesGetFields(&ps, &f));

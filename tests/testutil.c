@@ -125,3 +125,19 @@ PetscErrorCode TestEvaluate(SphDomain *dom, SphParticles *ps, SphGrid *grid, Sph
   PetscCall(SphFluidComputeRates(fl, grid, set, track_mu));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode TestFluidSetUp(MPI_Comm comm, PetscReal dp, const PetscReal g[3], PetscReal eps, SphFluid *fl)
+{
+  SphScheme sc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(fl, sizeof(*fl)));
+  PetscCall(SphSchemeSetFromOptions(&sc, comm));
+  PetscCall(SphFluidSetFromOptions(fl, &sc, comm));
+  fl->nu    = 0;
+  fl->alpha = 0;
+  fl->eps   = eps;
+  fl->dd    = SPH_DIFFUSION_NONE;
+  PetscCall(SphFluidSetUp(fl, dp, 0.3, g, PETSC_TRUE));
+  PetscFunctionReturn(0);
+}

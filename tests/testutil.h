@@ -22,6 +22,9 @@ typedef struct {
 PetscErrorCode TestGatherAll(MPI_Comm, const SphFields *, PetscInt N, TestGlobal *);
 PetscErrorCode TestGlobalFree(TestGlobal *);
 
+/* The fluid of the sweep tests: the default scheme's, without viscosity or density diffusion, XSPH
+   eps, set up for dp, a 0.3 m depth and gravity g. */
+PetscErrorCode TestFluidSetUp(MPI_Comm, PetscReal dp, const PetscReal g[3], PetscReal eps, SphFluid *fl);
 /* Grid (box lo-hi, cells for fl's support), partition options, halo, domain and an empty store. */
 PetscErrorCode TestSetUpModules(MPI_Comm, const SphFluid *fl, const PetscReal lo[3], const PetscReal hi[3], SphGrid *, SphPartition *, SphHalo *, SphDomain *, SphParticles *);
 /* N particles at TestUniform positions in the box, this rank holding id mod size; sets position,

@@ -241,32 +241,28 @@ PetscErrorCode SphHaloUpdateDensity(SphHalo *h, const SphFields *f)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SphHaloBcastReal(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+/* Owned values (one unit of type t per particle) to the ghosts of the last build. */
+static PetscErrorCode HaloBcast(SphHalo *h, MPI_Datatype t, const void *owned, void *ghosts)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, MPIU_REAL, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, MPIU_REAL, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(h->sf, t, owned, ghosts, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h->sf, t, owned, ghosts, MPI_REPLACE));
   PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
   PetscFunctionReturn(0);
+}
+
+PetscErrorCode SphHaloBcastReal(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
+{
+  return HaloBcast(h, MPIU_REAL, owned, ghosts);
 }
 
 PetscErrorCode SphHaloBcastReal3(SphHalo *h, const PetscReal *owned, PetscReal *ghosts)
 {
-  PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->vec3, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscFunctionReturn(0);
+  return HaloBcast(h, h->vec3, owned, ghosts);
 }
 
 PetscErrorCode SphHaloBcastInt3(SphHalo *h, const int32_t *owned, int32_t *ghosts)
 {
-  PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscCall(PetscSFBcastBegin(h->sf, h->int3, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(h->sf, h->int3, owned, ghosts, MPI_REPLACE));
-  PetscCall(PetscLogEventEnd(SPH_HaloUpdate, 0, 0, 0, 0));
-  PetscFunctionReturn(0);
+  return HaloBcast(h, h->int3, owned, ghosts);
 }
